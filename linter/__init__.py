@@ -1,0 +1,1 @@
+"""The notrig engine: knows nothing about any particular smell."""

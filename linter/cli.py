@@ -1,0 +1,280 @@
+"""Argument parsing and exit codes: 0 nothing left to report, 1 findings remain, 2 errors."""
+
+from __future__ import annotations
+
+import argparse
+import difflib
+import json
+import os
+import sys
+from collections import Counter
+from pathlib import Path
+from typing import Sequence, TextIO
+
+from notrig import __version__
+
+from .config import ConfigError, SettingsResolver, per_file_ignored, select_codes
+from .files import DiscoveryError, SourceFile, discover
+from .languages import LANGUAGES
+from .runner import DEFAULT_MAX_FILE_SIZE, CheckOptions, FileResult, run
+
+EXIT_CLEAN, EXIT_FINDINGS, EXIT_ERROR = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # usage errors exit 2, like every linter
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_ERROR, f"notrig: error: {message}\n")
+
+
+def _selectors(value: str) -> list[str]:
+    return [s.strip().upper() for s in value.split(",") if s.strip()]
+
+
+def _extension(value: str) -> tuple[str, str]:
+    ext, sep, lang = value.partition(":")
+    if not sep or not ext or not lang:
+        raise argparse.ArgumentTypeError(f"expected EXT:LANGUAGE (e.g. shader:glsl), got {value!r}")
+    return ext, lang
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="notrig", description="Find trigonometry smells in C, C++, GLSL, HLSL and CUDA, and fix them.",
+                     fromfile_prefix_chars="@")
+    parser.add_argument("--version", action="version", version=f"notrig {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    check = sub.add_parser("check", help="check files and directories (default: .)", fromfile_prefix_chars="@")
+    check.add_argument("paths", nargs="*", metavar="PATH", help="files or directories; @FILE reads a list")
+    check.add_argument("--fix", action="store_true", help="apply safe fixes")
+    check.add_argument("--unsafe-fixes", action="store_true", default=None, help="also apply (and offer) unsafe fixes")
+    check.add_argument("--no-unsafe-fixes", action="store_false", dest="unsafe_fixes")
+    check.add_argument("--diff", action="store_true", help="print the fixes as a unified diff; write nothing")
+    check.add_argument("--show-fixes", action="store_true", help="list the fixes applied")
+    check.add_argument("--select", type=_selectors, help="codes or prefixes to enable (NT, NT1, NT101), comma separated")
+    check.add_argument("--ignore", type=_selectors, default=[], help="codes or prefixes to disable")
+    check.add_argument("--extend-select", type=_selectors, default=[], help="codes or prefixes to enable on top")
+    check.add_argument("--output-format", choices=("text", "full", "concise", "json"), default="text")
+    check.add_argument("--statistics", action="store_true", help="count findings per rule")
+    check.add_argument("--exit-zero", action="store_true", help="exit 0 even when findings remain")
+    check.add_argument("--jobs", "-j", type=int, default=0, help="parallel processes (default: one per core)")
+    check.add_argument("--no-cache", action="store_true", help="do not read or write the cache")
+    check.add_argument("--config", type=Path, help="use this configuration file for every path")
+    check.add_argument("--force-exclude", action="store_true", help="apply excludes to paths given explicitly too")
+    check.add_argument("--exclude", type=lambda s: [p for p in s.split(",") if p], default=[],
+                       help="extra exclude patterns (gitignore syntax)")
+    check.add_argument("--extension", type=_extension, action="append", default=[], metavar="EXT:LANG",
+                       help="check files with this extension as this language (shader:glsl)")
+    check.add_argument("--max-file-size", type=int, default=None, metavar="BYTES",
+                       help=f"skip larger files (default {DEFAULT_MAX_FILE_SIZE})")
+    check.add_argument("--quiet", "-q", action="store_true", help="print findings only, no summary")
+
+    rule = sub.add_parser("rule", help="explain a rule")
+    rule.add_argument("code", nargs="?", help="the rule's code, e.g. NT102")
+    rule.add_argument("--all", action="store_true", help="every rule")
+    rule.add_argument("--output-format", choices=("text", "json", "markdown"), default="text")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        if args.command == "check":
+            return check_command(args)
+        if args.command == "rule":
+            return rule_command(args, sys.stdout)
+    except BrokenPipeError:
+        return EXIT_CLEAN
+    except KeyboardInterrupt:
+        print("notrig: interrupted", file=sys.stderr)
+        return 130
+    parser.print_help(sys.stderr)
+    return EXIT_ERROR
+
+
+# --- rule ---------------------------------------------------------------------------------------
+
+
+def rule_command(args: argparse.Namespace, out: TextIO) -> int:
+    from notrig.rules import BY_CODE, RULES
+
+    if args.all:
+        rules = list(RULES)
+    elif args.code and args.code.upper() in BY_CODE:
+        rules = [BY_CODE[args.code.upper()]]
+    else:
+        print(f"notrig: error: unknown rule {args.code!r}; known: {', '.join(BY_CODE)}" if args.code
+              else "notrig: error: give a rule code or --all", file=sys.stderr)
+        return EXIT_ERROR
+    if args.output_format == "json":
+        json.dump([{"code": r.code, "name": r.name, "summary": r.summary, "default": r.default_enabled,
+                    "explanation": r.doc()} for r in rules], out, indent=2)
+        out.write("\n")
+        return EXIT_CLEAN
+    for i, r in enumerate(rules):
+        if i:
+            out.write("\n")
+        heading = "#" if args.output_format == "markdown" else "#"
+        out.write(f"{heading} {r.name} ({r.code})\n\n")
+        if not r.default_enabled:
+            out.write("Off by default: enable it with `--extend-select " + r.code + "`.\n\n")
+        out.write(r.doc() + "\n")
+    return EXIT_CLEAN
+
+
+# --- check --------------------------------------------------------------------------------------
+
+
+def check_command(args: argparse.Namespace) -> int:
+    from notrig.rules import RULES
+
+    known = [r.code for r in RULES]
+    defaults = {r.code for r in RULES if r.default_enabled}
+    paths = args.paths or ["."]
+    errors: list[str] = []
+    try:
+        resolver = SettingsResolver(known, cli_config=args.config)
+        files: list[SourceFile] = []
+        for item in discover(paths, resolver, force_exclude=args.force_exclude,
+                             cli_extensions=dict(args.extension), extra_exclude=args.exclude):
+            if isinstance(item, DiscoveryError):
+                errors.append(f"{item.path}: {item.message}")
+            else:
+                files.append(item)
+        tasks = []
+        selections: dict[tuple[int, frozenset[str]], frozenset[str]] = {}
+        for f in files:
+            ignored = per_file_ignored(f.settings, f.path)
+            key = (id(f.settings), ignored)
+            if key not in selections:
+                enabled = select_codes(known, f.settings, cli_select=args.select, cli_ignore=args.ignore,
+                                       cli_extend_select=args.extend_select, default_codes=defaults)
+                selections[key] = frozenset(c for c in enabled if not any(c.startswith(s) for s in ignored))
+            unsafe = args.unsafe_fixes if args.unsafe_fixes is not None else bool(f.settings.unsafe_fixes)
+            max_size = args.max_file_size or f.settings.max_file_size or DEFAULT_MAX_FILE_SIZE
+            options = CheckOptions(selections[key], fix=args.fix or args.diff, unsafe_fixes=unsafe,
+                                   write=not args.diff, max_file_size=max_size)
+            tasks.append((str(f.path), f.language, options))
+    except ConfigError as exc:
+        print(f"notrig: error: {exc}", file=sys.stderr)
+        return EXIT_ERROR
+
+    jobs = args.jobs if args.jobs > 0 else (os.cpu_count() or 1)
+    results = sorted(run(tasks, jobs), key=lambda r: r.path)
+    for message in errors:
+        print(f"notrig: error: {message}", file=sys.stderr)
+    for result in results:
+        for warning in result.warnings:
+            print(f"notrig: warning: {warning}", file=sys.stderr)
+        if result.error:
+            errors.append(result.error)
+            print(f"notrig: error: {result.error}", file=sys.stderr)
+
+    unsafe_any = any(t[2].unsafe_fixes for t in tasks)
+    out = sys.stdout
+    if args.diff:
+        changed = _print_diffs(results, out)
+        fixed = sum(sum(r.fixed.values()) for r in results)
+        if not args.quiet:
+            print(f"Would fix {fixed} error{'s' if fixed != 1 else ''}.", file=sys.stderr)
+        return EXIT_ERROR if errors else (EXIT_FINDINGS if changed else EXIT_CLEAN)
+
+    if args.statistics:
+        _print_statistics(results, out, unsafe_any)
+    elif args.output_format == "json":
+        from .report import json as json_report
+
+        json_report.write(results, out)
+    elif args.output_format == "concise":
+        from .report import text
+
+        text.concise(results, out, unsafe_any)
+    else:
+        from .report import text
+
+        text.full(results, out, unsafe_any)
+
+    if args.show_fixes:
+        _print_fixes(results, out)
+    remaining = sum(len(r.findings) for r in results)
+    if not args.quiet and args.output_format != "json" and not args.statistics:
+        _print_summary(results, out, unsafe_any, args.fix)
+    if errors:
+        return EXIT_ERROR
+    if remaining and not args.exit_zero:
+        return EXIT_FINDINGS
+    return EXIT_CLEAN
+
+
+def _print_diffs(results: list[FileResult], out: TextIO) -> bool:
+    changed = False
+    for r in results:
+        if r.original is None:
+            continue
+        before = r.original.decode("utf-8", "surrogateescape").splitlines(keepends=True)
+        after = r.source.decode("utf-8", "surrogateescape").splitlines(keepends=True)
+        for line in difflib.unified_diff(before, after, fromfile=f"a/{r.path}", tofile=f"b/{r.path}"):
+            changed = True
+            out.write(line.encode("utf-8", "surrogateescape").decode("utf-8", "replace"))
+            if not line.endswith("\n"):
+                out.write("\n\\ No newline at end of file\n")
+    return changed
+
+
+def _print_statistics(results: list[FileResult], out: TextIO, unsafe: bool) -> None:
+    counts: Counter[str] = Counter()
+    names: dict[str, str] = {}
+    fixable: dict[str, bool] = {}
+    for r in results:
+        for f in r.findings:
+            counts[f.code] += 1
+            names[f.code] = f.name
+            ok = f.fix is not None and bool(f.fix.edits) and f.fix.applicability.applies(unsafe)
+            fixable[f.code] = fixable.get(f.code, False) or ok
+    width = max((len(str(n)) for n in counts.values()), default=1)
+    for code, n in sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])):
+        mark = "[*]" if fixable[code] else "[ ]"
+        out.write(f"{n:>{width}}\t{code}\t{mark} {names[code]}\n")
+
+
+def _print_fixes(results: list[FileResult], out: TextIO) -> None:
+    fixed = [r for r in results if r.fixed]
+    if not fixed:
+        out.write("No errors fixed.\n")
+        return
+    total = sum(sum(r.fixed.values()) for r in fixed)
+    out.write(f"Fixed {total} error{'s' if total != 1 else ''}:\n")
+    from notrig.rules import BY_CODE
+
+    for r in fixed:
+        out.write(f"- {r.path}:\n")
+        for code, n in sorted(r.fixed.items()):
+            out.write(f"    {n} × {code} ({BY_CODE[code].name})\n")
+
+
+def _print_summary(results: list[FileResult], out: TextIO, unsafe: bool, fixing: bool) -> None:
+    remaining = [f for r in results for f in r.findings]
+    fixed = sum(sum(r.fixed.values()) for r in results)
+    if not remaining and not fixed:
+        out.write("All checks passed!\n")
+        return
+    s = lambda n: "s" if n != 1 else ""  # noqa: E731
+    if fixing:
+        out.write(f"Found {len(remaining) + fixed} error{s(len(remaining) + fixed)} "
+                  f"({fixed} fixed, {len(remaining)} remaining).\n")
+    else:
+        out.write(f"Found {len(remaining)} error{s(len(remaining))}.\n")
+    fixable = sum(1 for f in remaining if f.fix and f.fix.edits and f.fix.applicability.applies(unsafe))
+    hidden = sum(1 for f in remaining if f.fix and f.fix.edits and not f.fix.applicability.applies(unsafe)
+                 and f.fix.applicability.value == "unsafe")
+    if fixable and not fixing:
+        out.write(f"[*] {fixable} fixable with the `--fix` option")
+        out.write(f" ({hidden} hidden fix{'es' if hidden != 1 else ''} can be enabled with the `--unsafe-fixes` option).\n"
+                  if hidden else ".\n")
+    elif hidden:
+        out.write(f"No fixes available ({hidden} hidden fix{'es' if hidden != 1 else ''} can be enabled "
+                  f"with the `--unsafe-fixes` option).\n")
+
+
+__all__ = ["main", "LANGUAGES"]

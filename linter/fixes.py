@@ -1,0 +1,196 @@
+"""Edits, applicability, conflict resolution, applying, and the atomic write.
+
+Edits are byte ranges of the file as read, so every byte outside them survives untouched:
+invalid UTF-8, a BOM, CRLF line endings, tabs. Generated text is written with the file's own
+line ending.
+"""
+
+from __future__ import annotations
+
+import enum
+import os
+import re
+import stat
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterable, Sequence
+
+from .dataflow import Variable
+from .syntax import is_pure
+from .languages import Dialect
+
+
+class Applicability(enum.Enum):
+    SAFE = "safe"
+    UNSAFE = "unsafe"
+    DISPLAY_ONLY = "display-only"
+
+    def applies(self, unsafe_fixes: bool) -> bool:
+        return self is Applicability.SAFE or (unsafe_fixes and self is Applicability.UNSAFE)
+
+
+@dataclass(frozen=True, order=True)
+class Edit:
+    """Replace bytes [start, end) of the source with `content` (an insertion when equal)."""
+
+    start: int
+    end: int
+    content: str
+
+    def overlaps(self, other: "Edit") -> bool:
+        """Whether the two cannot both apply: shared bytes, or two insertions at one point."""
+        if self == other:
+            return False
+        if self.start == self.end and other.start == other.end:
+            return self.start == other.start
+        if self.start == self.end:
+            return other.start < self.start < other.end
+        if other.start == other.end:
+            return self.start < other.start < self.end
+        return self.start < other.end and other.start < self.end
+
+
+@dataclass(frozen=True)
+class DeadDeclaration:
+    """Removing a declaration, allowed once every read of it is rewritten by applied edits."""
+
+    removal: Edit
+    reads: tuple[tuple[int, int], ...]
+
+
+@dataclass(frozen=True)
+class Fix:
+    applicability: Applicability
+    message: str  # what the fix does, e.g. "Replace with `sqrt((1 - x) * (1 + x))`"
+    edits: tuple[Edit, ...] = ()
+    dead: tuple[DeadDeclaration, ...] = ()
+    reason: str = ""  # why the level is what it is, one sentence
+
+
+def declaration_removal(var: Variable, src: bytes, dialect: Dialect) -> DeadDeclaration | None:
+    """The edit that deletes a local's declaration, if that cannot change what the code does."""
+    decl = var.declaration
+    if var.kind != "local" or decl.type != "declaration" or var.value is None:
+        return None
+    if decl.parent is None or decl.parent.type != "compound_statement":
+        return None  # a for-loop initializer, a condition: leave it
+    if not is_pure(var.value, dialect):
+        return None
+    declarators = decl.children_by_field_name("declarator")
+    reads = tuple((r.start_byte, r.end_byte) for r in var.reads)
+    if len(declarators) == 1:
+        return DeadDeclaration(_whole_lines(decl.start_byte, decl.end_byte, src), reads)
+    index = next(i for i, d in enumerate(declarators) if d.id == var.declarator.id)
+    if index + 1 < len(declarators):
+        start, end = var.declarator.start_byte, declarators[index + 1].start_byte
+    else:
+        start, end = declarators[index - 1].end_byte, var.declarator.end_byte
+    return DeadDeclaration(Edit(start, end, ""), reads)
+
+
+def _whole_lines(start: int, end: int, src: bytes) -> Edit:
+    """Widen a removal to whole lines when nothing else stands on them."""
+    line_start = src.rfind(b"\n", 0, start) + 1
+    line_end = src.find(b"\n", end)
+    line_end = len(src) if line_end < 0 else line_end + 1
+    before, after = src[line_start:start], src[end:line_end]
+    if before.strip() == b"" and after.strip() == b"":
+        return Edit(line_start, line_end, "")
+    # Something shares the line: remove the statement and the blanks after it.
+    trail = len(after) - len(after.lstrip(b" \t"))
+    return Edit(start, end + trail if after.strip() else end, "")
+
+
+def choose(fixes: Iterable[Fix], unsafe_fixes: bool) -> tuple[list[Fix], list[Edit]]:
+    """Fixes that apply this pass, with their edits and the dead declarations they free.
+
+    A fix whose edits overlap one already taken waits for the next pass."""
+    taken: list[Fix] = []
+    edits: list[Edit] = []
+    for fix in fixes:
+        if not fix.applicability.applies(unsafe_fixes) or not fix.edits:
+            continue
+        if any(e.overlaps(o) for e in fix.edits for o in edits if e != o):
+            continue
+        taken.append(fix)
+        edits.extend(e for e in fix.edits if e not in edits)
+    # Declarations whose every read is now inside a taken edit (or inside a removal taken
+    # before it: `float b = a;` going away frees `a` too).
+    pending = [dead for fix in taken for dead in fix.dead]
+    changed = True
+    while changed:
+        changed = False
+        for dead in list(pending):
+            if dead.removal in edits:
+                pending.remove(dead)
+                continue
+            covered = all(any(e.start <= a and b <= e.end and e.start < e.end for e in edits)
+                          for a, b in dead.reads)
+            if covered and not any(dead.removal.overlaps(e) for e in edits):
+                edits.append(dead.removal)
+                pending.remove(dead)
+                changed = True
+    return taken, sorted(edits)
+
+
+_LONE_LF = re.compile(r"(?<!\r)\n")
+
+
+def newline_of(src: bytes) -> str:
+    """The file's line ending: the first one it uses."""
+    i = src.find(b"\n")
+    return "\r\n" if i > 0 and src[i - 1:i] == b"\r" else "\n"
+
+
+def apply_edits(src: bytes, edits: Sequence[Edit]) -> bytes:
+    """Apply sorted, non-overlapping edits. Content is encoded losslessly (surrogateescape)."""
+    newline = newline_of(src)
+    out: list[bytes] = []
+    pos = 0
+    for edit in sorted(edits):
+        out.append(src[pos:edit.start])
+        content = edit.content
+        if newline == "\r\n" and "\n" in content:
+            content = _LONE_LF.sub("\r\n", content)
+        out.append(content.encode("utf-8", "surrogateescape"))
+        pos = edit.end
+    out.append(src[pos:])
+    return b"".join(out)
+
+
+class WriteError(OSError):
+    pass
+
+
+def write_atomically(path: Path, original: bytes, new: bytes) -> None:
+    """Replace the file with `new` through a temporary file and a rename.
+
+    The file must still hold `original`: if someone changed it meanwhile, nothing is written.
+    Permissions are kept; a symlink keeps pointing where it did and its target is replaced."""
+    target = Path(os.path.realpath(path))
+    try:
+        current = target.read_bytes()
+    except OSError as exc:
+        raise WriteError(f"cannot re-read before writing: {exc.strerror or exc}") from exc
+    if current != original:
+        raise WriteError("changed on disk while being fixed; not written")
+    st = target.stat()
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".notrig.tmp", dir=target.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(new)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.chmod(tmp, stat.S_IMODE(st.st_mode))
+        try:
+            os.chown(tmp, st.st_uid, st.st_gid)
+        except OSError:
+            pass  # not ours to give away; the mode is what matters
+        os.replace(tmp, target)
+    except OSError as exc:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise WriteError(f"cannot write: {exc.strerror or exc}") from exc

@@ -1,0 +1,283 @@
+"""The small pattern language rules are written in.
+
+A pattern is a source expression with metavariables, `cos(acos($x))`; a template is one too,
+`sqrt((1 - $x) * (1 + $x))`. Both are parsed by the same tree-sitter machinery as the code
+(C's grammar: every supported language shares its expression syntax) and compared on the
+language-neutral view, so one pattern serves every dialect:
+
+- a call matches by canonical name (`acosf`, `std::acos`, GLSL `acos` all match `acos`);
+- `$T(...)` in callee position binds the callee (a constructor such as `vec2`);
+- a number matches by value (`2` matches `2.0f`);
+- `*` and `+` match in either operand order;
+- parentheses in the code are transparent;
+- an identifier in the code is looked through to its initializer when the dataflow says it is
+  a stable local, and the match remembers each variable it went through.
+
+Templates render with the fewest parentheses that keep precedence, function names spelled in
+the dialect of the code they replace (`sqrtf`, `std::sqrt`, `inversesqrt`, `rsqrt`), and integer
+constants spelled as the language needs (`1.0` in GLSL, `1` elsewhere).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+from tree_sitter import Node
+
+from .dataflow import FileFacts, SeenThrough
+from .languages import LANGUAGES, Dialect, Spelling
+from .syntax import (
+    BINARY_PRECEDENCE, PREC_ASSIGN, PREC_POSTFIX, PREC_PRIMARY, PREC_UNARY, Callee, binary_operator,
+    callee, canonical_name, number_value, precedence, required_precedence, spell, strip_parens, text,
+)
+
+_MV = "__mv_"
+_MV_PATTERN = re.compile(r"\$([A-Za-z_]\w*)")
+_MAX_SEE_THROUGH = 8  # chains of locals (a = b; b = acos(c)) longer than this are not followed
+
+
+class PatternError(ValueError):
+    """A pattern or template that does not parse as one expression."""
+
+
+@dataclass(frozen=True)
+class P:
+    """A pattern node: 'mv', 'call', 'num', 'bin', 'unary' or 'id'."""
+
+    kind: str
+    value: object = None
+    children: tuple["P", ...] = ()
+    callee_mv: str | None = None  # `$T(...)`: the metavariable bound to the callee
+
+
+@lru_cache(maxsize=None)
+def compile_expression(source: str) -> P:
+    code = "void __pattern(void) { " + _MV_PATTERN.sub(_MV + r"\1", source) + "; }"
+    tree = LANGUAGES["c"].parser().parse(code.encode())
+    if tree.root_node.has_error:
+        raise PatternError(f"pattern does not parse: {source!r}")
+    body = tree.root_node.named_children[0].child_by_field_name("body")
+    statement = body.named_children[0] if body is not None and body.named_children else None
+    if statement is None or statement.type != "expression_statement" or not statement.named_children:
+        raise PatternError(f"pattern is not an expression: {source!r}")
+    return _convert(statement.named_children[0])
+
+
+def _convert(node: Node) -> P:
+    node = strip_parens(node)
+    kind = node.type
+    if kind == "identifier":
+        name = text(node)
+        return P("mv", name[len(_MV):]) if name.startswith(_MV) else P("id", name)
+    if kind == "number_literal":
+        return P("num", number_value(node))
+    if kind == "call_expression":
+        fn = node.child_by_field_name("function")
+        args_node = node.child_by_field_name("arguments")
+        args = tuple(_convert(a) for a in (args_node.named_children if args_node else ()))
+        raw = text(fn) if fn is not None else ""
+        if raw.startswith(_MV):
+            return P("call", None, args, callee_mv=raw[len(_MV):])
+        return P("call", raw, args)
+    if kind == "binary_expression":
+        return P("bin", binary_operator(node), (
+            _convert(node.child_by_field_name("left")), _convert(node.child_by_field_name("right"))))
+    if kind == "unary_expression":
+        return P("unary", binary_operator(node), (_convert(node.child_by_field_name("argument")),))
+    raise PatternError(f"unsupported pattern syntax: {kind} in {text(node)!r}")
+
+
+@dataclass
+class Match:
+    """A pattern matched at `node`: what each metavariable bound, and what it went through."""
+
+    node: Node
+    bindings: dict[str, Node]
+    through: list[SeenThrough] = field(default_factory=list)
+    calls: list[tuple[Node, Callee]] = field(default_factory=list)
+
+    @property
+    def spelling(self) -> Spelling:
+        """The spelling of the outermost matched call: the one whose result type the code uses."""
+        return self.calls[0][1].spelling if self.calls else Spelling()
+
+
+def same_expression(a: Node, b: Node) -> bool:
+    """Token-for-token equality, ignoring whitespace, comments and redundant outer parentheses."""
+    a, b = strip_parens(a), strip_parens(b)
+    return _tokens(a) == _tokens(b)
+
+
+def _tokens(node: Node) -> list[bytes]:
+    out: list[bytes] = []
+    stack = [node]
+    while stack:
+        n = stack.pop()
+        if n.type == "comment":
+            continue
+        if n.child_count == 0:
+            out.append(n.text or b"")
+        else:
+            stack.extend(reversed(n.children))
+    return out
+
+
+class Matcher:
+    """Matches compiled patterns against the code of one file."""
+
+    def __init__(self, dialect: Dialect, facts: FileFacts) -> None:
+        self.dialect = dialect
+        self.facts = facts
+
+    def match(self, pattern: P | str, node: Node) -> Match | None:
+        if isinstance(pattern, str):
+            pattern = compile_expression(pattern)
+        m = Match(node, {})
+        return m if self._match(pattern, node, m) else None
+
+    def _match(self, p: P, node: Node, m: Match) -> bool:
+        node = strip_parens(node)
+        if p.kind == "mv":
+            bound = m.bindings.get(p.value)  # type: ignore[arg-type]
+            if bound is not None:
+                return same_expression(bound, node)
+            m.bindings[p.value] = node  # type: ignore[index]
+            return True
+        hops = 0
+        while node.type == "identifier" and p.kind != "id" and hops < _MAX_SEE_THROUGH:
+            seen = self.facts.see_through(node)
+            if seen is None:
+                break
+            m.through.append(seen)
+            node = strip_parens(seen.value)
+            hops += 1
+        if p.kind == "num":
+            return number_value(node) == p.value
+        if p.kind == "id":
+            return node.type == "identifier" and text(node) == p.value
+        if p.kind == "call":
+            if node.type != "call_expression":
+                return False
+            info = callee(node, self.dialect)
+            if len(info.args) != len(p.children):
+                return False
+            if p.callee_mv is not None:
+                fn = node.child_by_field_name("function")
+                if fn is None or p.callee_mv in m.bindings:
+                    return False
+                m.bindings[p.callee_mv] = fn
+            elif info.name != p.value:
+                return False
+            m.calls.append((node, info))
+            return all(self._match(cp, arg, m) for cp, arg in zip(p.children, info.args))
+        if p.kind == "bin":
+            if node.type != "binary_expression" or binary_operator(node) != p.value:
+                return False
+            left, right = node.child_by_field_name("left"), node.child_by_field_name("right")
+            if left is None or right is None:
+                return False
+            saved = (dict(m.bindings), len(m.through), len(m.calls))
+            if self._match(p.children[0], left, m) and self._match(p.children[1], right, m):
+                return True
+            if p.value in ("*", "+"):
+                m.bindings = saved[0]
+                del m.through[saved[1]:]
+                del m.calls[saved[2]:]
+                return self._match(p.children[0], right, m) and self._match(p.children[1], left, m)
+            return False
+        if p.kind == "unary":
+            if node.type != "unary_expression" or binary_operator(node) != p.value:
+                return False
+            arg = node.child_by_field_name("argument")
+            return arg is not None and self._match(p.children[0], arg, m)
+        return False
+
+
+class Unavailable(Exception):
+    """A template names a function the language does not have (inversesqrt in C)."""
+
+
+@dataclass(frozen=True)
+class Template:
+    """A rewrite, written as source with the metavariables of the pattern it replaces."""
+
+    source: str
+
+    @property
+    def tree(self) -> P:
+        return compile_expression(self.source)
+
+    def render(self, m: Match, dialect: Dialect, spelling: Spelling | None = None, *, bare: bool = False) -> str:
+        """The replacement text for `m.node`, parenthesized for where it stands (unless `bare`).
+
+        Raises Unavailable when the dialect lacks a function the template needs."""
+        out, prec = _render(self.tree, m, dialect, spelling or m.spelling)
+        if not bare and prec < required_precedence(m.node):
+            out = f"({out})"
+        return out
+
+
+def render_first(templates: tuple[Template, ...], m: Match, dialect: Dialect) -> tuple[Template, str]:
+    """The first template the dialect can write."""
+    for template in templates:
+        try:
+            return template, template.render(m, dialect)
+        except Unavailable:
+            continue
+    raise Unavailable(", ".join(t.source for t in templates))
+
+
+def _wrap(rendered: tuple[str, int], need: int) -> str:
+    out, prec = rendered
+    return f"({out})" if prec < need else out
+
+
+def _render(p: P, m: Match, dialect: Dialect, spelling: Spelling) -> tuple[str, int]:
+    if p.kind == "mv":
+        node = m.bindings[p.value]  # type: ignore[index]
+        return text(node), precedence(node)
+    if p.kind == "id":
+        return str(p.value), PREC_PRIMARY
+    if p.kind == "num":
+        value = float(p.value)  # type: ignore[arg-type]
+        if value.is_integer():
+            lit = f"{int(value)}.0" if dialect.float_constants else str(int(value))
+        else:
+            lit = repr(value)
+        return lit, PREC_PRIMARY
+    if p.kind == "call":
+        if p.callee_mv is not None:
+            name = text(m.bindings[p.callee_mv])
+        else:
+            name = _spell_template_name(str(p.value), spelling, dialect)
+        args = ", ".join(_wrap(_render(c, m, dialect, spelling), PREC_ASSIGN) for c in p.children)
+        return f"{name}({args})", PREC_POSTFIX
+    if p.kind == "bin":
+        op = str(p.value)
+        prec = BINARY_PRECEDENCE[op]
+        left = _wrap(_render(p.children[0], m, dialect, spelling), prec)
+        right = _wrap(_render(p.children[1], m, dialect, spelling), prec + 1)
+        return f"{left} {op} {right}", prec
+    if p.kind == "unary":
+        op = str(p.value)
+        arg = _wrap(_render(p.children[0], m, dialect, spelling), PREC_UNARY)
+        if arg[:1] in ("-", "+") and op in ("-", "+"):
+            arg = f"({arg})"
+        return f"{op}{arg}", PREC_UNARY
+    raise PatternError(f"cannot render {p.kind}")
+
+
+def _spell_template_name(name: str, spelling: Spelling, dialect: Dialect) -> str:
+    if name == "vec2":
+        if not dialect.vec2:
+            raise Unavailable(name)
+        return dialect.vec2
+    canonical, _, _ = canonical_name(name, 1, dialect)
+    if canonical is None:
+        return name
+    spelled = spell(canonical, spelling, dialect)
+    if spelled is None:
+        raise Unavailable(name)
+    return spelled

@@ -1,0 +1,213 @@
+"""What a rule is, what it sees of a file, and what it reports.
+
+A rule is a class in rules/ with a code, a name, a docstring in ruff's sections, the bytes a
+file must contain for the rule to have anything to say (the prefilter), and `check()`, which
+reads a `FileContext` and yields `Finding`s. The context hands out the language-neutral view:
+calls indexed by canonical name, the pattern matcher, the dataflow, and the fix builder.
+"""
+
+from __future__ import annotations
+
+import inspect
+import re
+from bisect import bisect_right
+from dataclasses import dataclass
+from functools import cached_property, lru_cache
+from typing import ClassVar, Iterable, Iterator
+
+from tree_sitter import Node, Query, QueryCursor, Tree
+
+from .dataflow import FileFacts
+from .fixes import Applicability, DeadDeclaration, Edit, Fix, declaration_removal
+from .languages import Dialect, Language
+from .patterns import Match, Matcher
+from .syntax import callee
+
+BOM = b"\xef\xbb\xbf"
+
+
+@dataclass(frozen=True)
+class Location:
+    row: int  # 1-based
+    column: int  # 1-based, in characters
+
+
+@dataclass(frozen=True)
+class Finding:
+    code: str
+    name: str
+    message: str
+    start: int  # byte offsets of the reported expression
+    end: int
+    location: Location
+    end_location: Location
+    fix: Fix | None = None
+
+
+class Rule:
+    """Base of every rule. Subclasses set the class attributes and implement `check`."""
+
+    code: ClassVar[str]
+    name: ClassVar[str]
+    summary: ClassVar[str]  # one line for tables
+    default_enabled: ClassVar[bool] = True
+    # The rule can only fire in a file whose bytes match this (checked before parsing).
+    needs: ClassVar[bytes] = rb"."
+
+    def check(self, ctx: "FileContext") -> Iterable[Finding]:
+        raise NotImplementedError
+
+    @classmethod
+    def doc(cls) -> str:
+        return inspect.cleandoc(cls.__doc__ or "")
+
+
+class LineIndex:
+    """Byte offsets to 1-based rows and character columns."""
+
+    def __init__(self, src: bytes) -> None:
+        self.src = src
+        self.starts = [0] + [m.end() for m in re.finditer(b"\n", src)]
+
+    def location(self, offset: int) -> Location:
+        row = bisect_right(self.starts, offset) - 1
+        start = self.starts[row]
+        if row == 0 and self.src.startswith(BOM):
+            start = min(len(BOM), offset)
+        column = len(self.src[start:offset].decode("utf-8", "surrogateescape")) + 1
+        return Location(row + 1, column)
+
+    def line(self, row: int) -> bytes:
+        start = self.starts[row - 1]
+        end = self.starts[row] if row < len(self.starts) else len(self.src)
+        return self.src[start:end].rstrip(b"\r\n")
+
+
+@lru_cache(maxsize=None)
+def _call_query(language: Language) -> Query:
+    return Query(language.ts_language(), "(call_expression) @call")
+
+
+class FileContext:
+    """One parsed file as rules see it."""
+
+    def __init__(self, language: Language, src: bytes, tree: Tree, options: dict[str, object] | None = None) -> None:
+        self.language = language
+        self.dialect: Dialect = language.dialect
+        self.src = src
+        self.tree = tree
+        self.root: Node = tree.root_node
+        self.options = options or {}
+
+    @cached_property
+    def lines(self) -> LineIndex:
+        return LineIndex(self.src)
+
+    @cached_property
+    def facts(self) -> FileFacts:
+        return FileFacts(self.root, self.dialect)
+
+    @cached_property
+    def matcher(self) -> Matcher:
+        return Matcher(self.dialect, self.facts)
+
+    @cached_property
+    def _calls(self) -> dict[str | None, list[Node]]:
+        index: dict[str | None, list[Node]] = {}
+        captures = QueryCursor(_call_query(self.language)).captures(self.root)
+        for node in sorted(captures.get("call", ()), key=lambda n: n.start_byte):
+            index.setdefault(callee(node, self.dialect).name, []).append(node)
+        return index
+
+    def calls(self, *names: str) -> Iterator[Node]:
+        """Calls of the canonical functions `names`, in source order."""
+        nodes = [n for name in names for n in self._calls.get(name, ())]
+        if len(names) > 1:
+            nodes.sort(key=lambda n: n.start_byte)
+        return iter(nodes)
+
+    def match(self, pattern: str, node: Node) -> Match | None:
+        return self.matcher.match(pattern, node)
+
+    def finding(self, rule: Rule | type[Rule], node: Node, message: str, fix: Fix | None = None) -> Finding:
+        return Finding(
+            rule.code, rule.name, message, node.start_byte, node.end_byte,
+            self.lines.location(node.start_byte), self.lines.location(node.end_byte), fix,
+        )
+
+    def replacement(self, match: Match, content: str, applicability: Applicability,
+                    message: str, reason: str = "") -> Fix:
+        """A fix replacing the matched expression; declarations it leaves dead go with it."""
+        dead: list[DeadDeclaration] = []
+        for seen in match.through:
+            removal = declaration_removal(seen.variable, self.src, self.dialect)
+            if removal is not None:
+                dead.append(removal)
+        edit = Edit(match.node.start_byte, match.node.end_byte, content)
+        return Fix(applicability, message, (edit,), tuple(dead), reason)
+
+    def display_only(self, message: str, reason: str = "") -> Fix:
+        return Fix(Applicability.DISPLAY_ONLY, message, (), (), reason)
+
+
+@dataclass(frozen=True)
+class Rewrite:
+    """One naive form and what replaces it.
+
+    `templates` are tried in order; the first one the dialect can write is used (GLSL gets
+    `inversesqrt`, C falls back to `1 / sqrt`)."""
+
+    pattern: str
+    templates: tuple[str, ...]
+    applicability: Applicability
+    reason: str  # why the level, one sentence
+
+
+class PatternRule(Rule):
+    """A rule that is a list of expression rewrites: match, render, report."""
+
+    rewrites: ClassVar[tuple[Rewrite, ...]]
+
+    def message(self, code: str, replacement: str) -> str:
+        raise NotImplementedError
+
+    @classmethod
+    def outer_names(cls) -> tuple[str, ...]:
+        from .patterns import compile_expression
+
+        names = {str(compile_expression(r.pattern).value) for r in cls.rewrites}
+        return tuple(sorted(names))
+
+    def check(self, ctx: FileContext) -> Iterator[Finding]:
+        for node in ctx.calls(*self.outer_names()):
+            for rewrite in self.rewrites:
+                m = ctx.match(rewrite.pattern, node)
+                if m is None:
+                    continue
+                finding = rewrite_finding(self, ctx, m, rewrite)
+                if finding is not None:
+                    yield finding
+                break
+
+
+def rewrite_finding(rule: Rule, ctx: FileContext, m: Match, rewrite: Rewrite) -> Finding | None:
+    """The finding for a matched rewrite, with its fix (or why it has none)."""
+    from .patterns import Template, Unavailable, render_first
+    from .syntax import is_pure, text
+
+    code = " ".join(text(m.node).split())
+    try:
+        template, content = render_first(tuple(Template(t) for t in rewrite.templates), m, ctx.dialect)
+    except Unavailable:
+        return None
+    message = rule.message(code, template.render(m, ctx.dialect, bare=True))  # type: ignore[attr-defined]
+    repeated = {name for name in m.bindings if template.source.count("$" + name) > 1}
+    impure = [name for name in repeated if not is_pure(m.bindings[name], ctx.dialect)]
+    if impure:
+        fix = ctx.display_only(
+            f"Replace with `{content}`",
+            "the argument has side effects or calls an unknown function and would be evaluated twice; bind it to a local first",
+        )
+    else:
+        fix = ctx.replacement(m, content, rewrite.applicability, f"Replace with `{content}`", rewrite.reason)
+    return ctx.finding(rule, m.node, message, fix)

@@ -1,0 +1,264 @@
+"""Files -> findings (and fixed files), one file at a time, in parallel across cores.
+
+The flow of one file: bytes -> prefilter (no rule's trigger in the bytes: no parse) -> parse ->
+rules -> suppressions; with fixes: non-overlapping edits applied, re-parsed (a fix that adds a
+syntax error is dropped and reported), repeated until nothing changes, written atomically.
+Every failure is a message for that file; the run goes on.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import re
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from typing import Iterable, Iterator, Sequence
+
+from tree_sitter import Tree
+
+from . import suppress
+from .fixes import Fix, WriteError, apply_edits, choose, write_atomically
+from .languages import LANGUAGES, Language
+from .rule import FileContext, Finding, LineIndex, Rule
+from .syntax import error_count
+
+DEFAULT_MAX_FILE_SIZE = 10 * 1024 * 1024
+MAX_PASSES = 10
+_SUPPRESSION_MARK = b"notrig:"
+
+
+@dataclass(frozen=True)
+class CheckOptions:
+    enabled: frozenset[str]
+    fix: bool = False
+    unsafe_fixes: bool = False
+    write: bool = True  # False for --diff: compute fixes, write nothing
+    max_file_size: int = DEFAULT_MAX_FILE_SIZE
+
+
+@dataclass
+class FileResult:
+    path: str
+    findings: list[Finding] = field(default_factory=list)
+    fixed: dict[str, int] = field(default_factory=dict)  # code -> fixes applied
+    source: bytes = b""  # the (fixed) text the findings refer to
+    original: bytes | None = None  # set when fixes changed the file
+    warnings: list[str] = field(default_factory=list)
+    error: str | None = None  # the file could not be read or written
+
+
+@dataclass(frozen=True)
+class Encoding:
+    """How the file's bytes map to the UTF-8 the parser reads (identity for UTF-8 and bytes)."""
+
+    codec: str | None = None  # "utf-16-le" / "utf-16-be"; None: parse the bytes as they are
+    bom: bytes = b""
+
+    def decode(self, raw: bytes) -> bytes:
+        if self.codec is None:
+            return raw
+        return raw[len(self.bom):].decode(self.codec).encode("utf-8")
+
+    def encode(self, work: bytes) -> bytes:
+        if self.codec is None:
+            return work
+        return self.bom + work.decode("utf-8").encode(self.codec)
+
+
+def detect_encoding(raw: bytes) -> Encoding:
+    if raw.startswith(b"\xff\xfe"):
+        return Encoding("utf-16-le", b"\xff\xfe")
+    if raw.startswith(b"\xfe\xff"):
+        return Encoding("utf-16-be", b"\xfe\xff")
+    return Encoding()
+
+
+def _rules() -> tuple[Rule, ...]:
+    from notrig.rules import RULES
+
+    return RULES
+
+
+def _unused_rule() -> Rule:
+    from notrig.rules import BY_CODE, UNUSED_SUPPRESSION
+
+    return BY_CODE[UNUSED_SUPPRESSION]
+
+
+@lru_cache(maxsize=64)
+def prefilter(enabled: frozenset[str]) -> re.Pattern[bytes] | None:
+    """One regex for the bytes any enabled rule needs; None when nothing can fire."""
+    needs = [rule.needs for rule in _rules() if rule.code in enabled]
+    return re.compile(b"|".join(b"(?:" + n + b")" for n in needs)) if needs else None
+
+
+@dataclass
+class Analysis:
+    findings: list[Finding]
+    tree: Tree | None
+    internal_errors: list[str]
+
+
+def analyze(src: bytes, language: Language, enabled: frozenset[str], path: str = "") -> Analysis:
+    """Every finding in `src`, suppressions applied."""
+    file_codes = suppress.file_level_codes(src) if _SUPPRESSION_MARK in src else None
+    if file_codes == ():
+        return Analysis([], None, [])
+    if file_codes:
+        enabled = frozenset(c for c in enabled if not any(c.startswith(s) for s in file_codes))
+    unused = _unused_rule()
+    active = [r for r in _rules() if r.code in enabled and r.code != unused.code and re.search(r.needs, src)]
+    check_unused = unused.code in enabled and _SUPPRESSION_MARK in src
+    if not active and not check_unused:
+        return Analysis([], None, [])
+    tree = language.parser().parse(src)
+    ctx = FileContext(language, src, tree)
+    findings: list[Finding] = []
+    errors: list[str] = []
+    for rule in active:
+        try:
+            findings.extend(rule.check(ctx))
+        except RecursionError:
+            errors.append(f"{path}: internal error in {rule.code}: expression nested too deeply; rule skipped")
+        except Exception as exc:  # a bug in one rule must not end the run
+            errors.append(f"{path}: internal error in {rule.code}: {type(exc).__name__}: {exc}")
+    findings.sort(key=lambda f: (f.start, f.code))
+    if _SUPPRESSION_MARK in src:
+        lines = ctx.lines
+        suppressions = suppress.find_suppressions(language, tree.root_node, lines)
+        findings = suppress.apply(findings, suppressions)
+        if check_unused:
+            findings.extend(suppress.unused(suppressions, enabled, src, lines, unused.code, unused.name))
+            findings.sort(key=lambda f: (f.start, f.code))
+    return Analysis(findings, tree, errors)
+
+
+def _fix_key(finding: Finding) -> tuple[object, ...]:
+    fix = finding.fix
+    assert fix is not None
+    return (finding.code, finding.message, tuple(e.content for e in fix.edits))
+
+
+def fix_source(src: bytes, language: Language, options: CheckOptions, path: str,
+               result: FileResult) -> tuple[bytes, Analysis]:
+    """Apply fixes pass after pass until nothing changes; the final source and its analysis."""
+    dropped: set[tuple[object, ...]] = set()
+    analysis = analyze(src, language, options.enabled, path)
+    for _ in range(MAX_PASSES):
+        candidates = [f for f in analysis.findings if f.fix is not None and _fix_key(f) not in dropped]
+        by_fix: dict[int, Finding] = {id(f.fix): f for f in candidates}
+        taken, edits = choose((f.fix for f in candidates if f.fix is not None), options.unsafe_fixes)
+        if not edits:
+            break
+        new = apply_edits(src, edits)
+        before = error_count(analysis.tree.root_node) if analysis.tree is not None else 0
+        if error_count(language.parser().parse(new).root_node) > before:
+            taken, new = _without_breaking_fixes(src, taken, by_fix, before, language, options, result, dropped)
+            if not taken:
+                break
+        for fix in taken:
+            code = by_fix[id(fix)].code
+            result.fixed[code] = result.fixed.get(code, 0) + 1
+        src = new
+        analysis = analyze(src, language, options.enabled, path)
+    else:
+        result.warnings.append(f"{path}: fixes still changing the file after {MAX_PASSES} passes; stopped")
+    return src, analysis
+
+
+def _without_breaking_fixes(src: bytes, taken: list[Fix], by_fix: dict[int, Finding], before: int,
+                            language: Language, options: CheckOptions, result: FileResult,
+                            dropped: set[tuple[object, ...]]) -> tuple[list[Fix], bytes]:
+    """Keep the fixes that, applied one by one, add no syntax error; report the others."""
+    good: list[Fix] = []
+    new = src
+    lines = LineIndex(src)
+    for fix in taken:
+        trial, edits = choose([*good, fix], options.unsafe_fixes)
+        candidate = apply_edits(src, edits)
+        if error_count(language.parser().parse(candidate).root_node) > before:
+            finding = by_fix[id(fix)]
+            dropped.add(_fix_key(finding))
+            loc = lines.location(finding.start)
+            result.warnings.append(
+                f"{result.path}:{loc.row}:{loc.column}: fix for {finding.code} dropped: it would add a syntax error")
+            continue
+        good, new = trial, candidate
+    return good, new
+
+
+def check_file(path: str, language_name: str, options: CheckOptions) -> FileResult:
+    """Read, check and (with options.fix) fix one file. Never raises for a bad file."""
+    result = FileResult(path)
+    language = LANGUAGES[language_name]
+    try:
+        size = os.stat(path).st_size
+        if size > options.max_file_size:
+            result.warnings.append(
+                f"{path}: skipped: {size / 1e6:.1f} MB is over the maximum file size "
+                f"({options.max_file_size / 1e6:.1f} MB, --max-file-size)")
+            return result
+        raw = Path(path).read_bytes()
+    except OSError as exc:
+        result.error = f"{path}: cannot read: {exc.strerror or exc}"
+        return result
+    encoding = detect_encoding(raw)
+    if encoding.codec is None and b"\x00" in raw[:8192]:
+        result.warnings.append(f"{path}: skipped: binary file (NUL bytes)")
+        return result
+    try:
+        src = encoding.decode(raw)
+    except UnicodeDecodeError:
+        result.warnings.append(f"{path}: skipped: not valid {encoding.codec}")
+        return result
+    pattern = prefilter(options.enabled)
+    if pattern is None or (not pattern.search(src) and _SUPPRESSION_MARK not in src):
+        return result
+    try:
+        src.decode("utf-8")
+    except UnicodeDecodeError:
+        result.warnings.append(f"{path}: not valid UTF-8; checked as bytes, which fixes keep as they are")
+    try:
+        if options.fix:
+            new, analysis = fix_source(src, language, options, path, result)
+            if new != src:
+                result.original = raw
+                if options.write:
+                    write_atomically(Path(path), raw, encoding.encode(new))
+            src = new
+        else:
+            analysis = analyze(src, language, options.enabled, path)
+    except WriteError as exc:
+        result.error = f"{path}: {exc}"
+        result.fixed.clear()
+        analysis = analyze(src, language, options.enabled, path)
+    except RecursionError:
+        result.error = f"{path}: internal error: nesting too deep to check"
+        return result
+    result.findings = analysis.findings
+    result.warnings.extend(analysis.internal_errors)
+    result.source = src
+    return result
+
+
+def _check_task(task: tuple[str, str, CheckOptions]) -> FileResult:
+    return check_file(*task)
+
+
+def run(tasks: Sequence[tuple[str, str, CheckOptions]], jobs: int) -> Iterator[FileResult]:
+    """Check files, in parallel when there are enough of them to pay for the workers."""
+    if jobs <= 1 or len(tasks) < 8:
+        for task in tasks:
+            yield _check_task(task)
+        return
+    context = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+        chunk = max(1, min(64, len(tasks) // (jobs * 8)))
+        yield from pool.map(_check_task, tasks, chunksize=chunk)
+
+
+def iter_results(results: Iterable[FileResult]) -> list[FileResult]:
+    return sorted(results, key=lambda r: r.path)

@@ -1,0 +1,161 @@
+"""Inline suppressions and the unused-suppression report.
+
+`// notrig: ignore[NT101]` (or in `/* */`) on the line of a finding, or alone on the line
+before it; a bare `notrig: ignore` silences every code; `notrig: ignore-file` (optionally with
+codes) silences the file. A suppression that silences nothing is itself reported, with a safe
+fix that removes it (or just its unused codes).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Iterable
+
+from tree_sitter import Node, Query, QueryCursor
+
+from .fixes import Applicability, Edit, Fix
+from .languages import Language
+from .rule import Finding, LineIndex
+
+DIRECTIVE = re.compile(rb"notrig:\s*(ignore-file|ignore)\b(?:\[([^\]\n]*)\])?")
+_FILE_DIRECTIVE = re.compile(rb"notrig:\s*ignore-file\b(?:\[([^\]\n]*)\])?")
+
+
+@dataclass
+class Suppression:
+    comment: Node
+    start: int  # byte range of the directive inside the comment
+    end: int
+    codes: tuple[str, ...]  # empty: every code
+    rows: tuple[int, ...]  # the rows it applies to
+    used: set[str] = field(default_factory=set)
+
+
+def _codes(raw: bytes | None) -> tuple[str, ...]:
+    if raw is None:
+        return ()
+    return tuple(c.strip().decode("ascii", "replace").upper() for c in raw.split(b",") if c.strip())
+
+
+def file_level_codes(src: bytes) -> tuple[str, ...] | None:
+    """Codes silenced for the whole file (empty tuple: all), None without `ignore-file`.
+
+    Read from the bytes, before parsing: a file silenced whole is never parsed."""
+    m = _FILE_DIRECTIVE.search(src)
+    if m is None:
+        return None
+    # Only a directive inside a comment counts.
+    line_start = src.rfind(b"\n", 0, m.start()) + 1
+    before = src[line_start:m.start()]
+    if b"//" not in before and b"/*" not in before:
+        return None
+    return _codes(m.group(1))
+
+
+@lru_cache(maxsize=None)
+def _comment_query(language: Language) -> Query:
+    return Query(language.ts_language(), "(comment) @comment")
+
+
+def find_suppressions(language: Language, root: Node, lines: LineIndex) -> list[Suppression]:
+    out: list[Suppression] = []
+    captures = QueryCursor(_comment_query(language)).captures(root)
+    for comment in sorted(captures.get("comment", ()), key=lambda n: n.start_byte):
+        raw = comment.text or b""
+        for m in DIRECTIVE.finditer(raw):
+            if m.group(1) == b"ignore-file":
+                continue
+            row = comment.start_point[0] + 1
+            line = lines.line(row)
+            col = comment.start_point[1]
+            alone = line[:col].strip() == b""
+            rows = (row, comment.end_point[0] + 2) if alone else (row,)
+            out.append(Suppression(comment, comment.start_byte + m.start(), comment.start_byte + m.end(),
+                                   _codes(m.group(2)), rows))
+    return out
+
+
+def _matches(selector: str, code: str) -> bool:
+    return code.startswith(selector)
+
+
+def apply(findings: Iterable[Finding], suppressions: list[Suppression]) -> list[Finding]:
+    """The findings no suppression silences; marks each suppression with what it silenced."""
+    by_row: dict[int, list[Suppression]] = {}
+    for s in suppressions:
+        for row in s.rows:
+            by_row.setdefault(row, []).append(s)
+    kept: list[Finding] = []
+    for finding in findings:
+        silenced = False
+        for s in by_row.get(finding.location.row, ()):
+            if not s.codes:
+                s.used.add(finding.code)
+                silenced = True
+            for selector in s.codes:
+                if _matches(selector, finding.code):
+                    s.used.add(selector)
+                    silenced = True
+        if not silenced:
+            kept.append(finding)
+    return kept
+
+
+def unused(suppressions: list[Suppression], enabled: frozenset[str], src: bytes, lines: LineIndex,
+           code: str, name: str) -> list[Finding]:
+    """NT900 findings for suppressions that silenced nothing among the enabled codes."""
+    out: list[Finding] = []
+    for s in suppressions:
+        if s.codes:
+            # A code that is not enabled in this run cannot be judged unused.
+            judged = [c for c in s.codes if any(_matches(c, e) for e in enabled)]
+            stale = [c for c in judged if c not in s.used]
+        else:
+            stale = [] if s.used else ["*"]
+        if not stale:
+            continue
+        keep = [c for c in s.codes if c not in stale]
+        if keep:
+            directive = src[s.start:s.end]
+            prefix = directive[:directive.index(b"[")].decode("ascii", "replace")
+            edit = Edit(s.start, s.end, f"{prefix}[{', '.join(keep)}]")
+            what = f"Remove unused code{'s' if len(stale) > 1 else ''} {', '.join(stale)}"
+        else:
+            edit = _remove_directive(s, src)
+            what = "Remove unused suppression"
+        label = "`notrig: ignore`" if stale == ["*"] else f"`notrig: ignore[{', '.join(stale)}]`"
+        message = f"Unused suppression {label}: nothing to silence here"
+        out.append(Finding(code, name, message, s.start, s.end, lines.location(s.start),
+                           lines.location(s.end), Fix(Applicability.SAFE, what, (edit,), (),
+                                                      "only a comment changes")))
+    return out
+
+
+def _remove_directive(s: Suppression, src: bytes) -> Edit:
+    comment = s.comment
+    raw = comment.text or b""
+    inner = raw[2:-2] if raw.startswith(b"/*") else raw[2:]
+    rest = inner.replace(src[s.start:s.end], b"", 1).strip()
+    if rest:
+        # The comment says more than the directive: remove only the directive.
+        end = s.end
+        while end < comment.end_byte and src[end:end + 1] in (b" ", b"\t"):
+            end += 1
+        return Edit(s.start, end, "")
+    start, end = comment.start_byte, comment.end_byte
+    line_start = src.rfind(b"\n", 0, start) + 1
+    line_end = src.find(b"\n", end)
+    line_end = len(src) if line_end < 0 else line_end
+    before, after = src[line_start:start], src[end:line_end].rstrip(b"\r")
+    if not before.strip() and not after.strip():
+        return Edit(line_start, min(len(src), line_end + 1), "")
+    if not after.strip():
+        # A trailing comment: take the blanks before it too.
+        start -= len(before) - len(before.rstrip(b" \t"))
+        return Edit(start, end, "")
+    # Code follows the comment on this line (`/* notrig: ... */ x = 1;`).
+    while end < line_end and src[end:end + 1] in (b" ", b"\t"):
+        end += 1
+    return Edit(start, end, "")

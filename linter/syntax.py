@@ -1,0 +1,326 @@
+"""The language-neutral view of expressions over tree-sitter nodes.
+
+C, C++, CUDA, GLSL and HLSL grammars share C's node types (`call_expression`,
+`binary_expression`, `identifier`, ...), so one view serves all of them. What differs is how
+functions are spelled; `callee()` folds every spelling into one canonical name (`acosf`,
+`std::acos`, `glm::acos` and GLSL `acos` are all `acos`; GLSL's `atan(y, x)` is `atan2`;
+`a.dot(b)` is `dot(a, b)`).
+
+Every walk here is iterative: files may nest expressions thousands deep.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import Iterator
+
+from tree_sitter import Node
+
+from .languages import Dialect, Spelling
+
+# --- precedence (C's table; the shading languages inherit it) -------------------------------
+
+PREC_COMMA = 1
+PREC_ASSIGN = 2
+PREC_CONDITIONAL = 3
+PREC_UNARY = 14
+PREC_POSTFIX = 15
+PREC_PRIMARY = 16
+
+BINARY_PRECEDENCE: dict[str, int] = {
+    "||": 4, "&&": 5, "|": 6, "^": 7, "&": 8,
+    "==": 9, "!=": 9, "<": 10, ">": 10, "<=": 10, ">=": 10, "<=>": 10,
+    "<<": 11, ">>": 11, "+": 12, "-": 12, "*": 13, "/": 13, "%": 13,
+}
+
+_POSTFIX_TYPES = frozenset(
+    {"call_expression", "field_expression", "subscript_expression", "update_expression"}
+)
+_PRIMARY_TYPES = frozenset(
+    {
+        "identifier", "number_literal", "string_literal", "char_literal", "true", "false",
+        "null", "nullptr", "parenthesized_expression", "qualified_identifier", "this",
+        "concatenated_string", "field_identifier", "sizeof_expression",
+    }
+)
+
+
+def binary_operator(node: Node) -> str:
+    op = node.child_by_field_name("operator")
+    return op.type if op is not None else ""
+
+
+def precedence(node: Node) -> int:
+    """How tightly an expression binds, on C's scale (higher binds tighter)."""
+    kind = node.type
+    if kind in _PRIMARY_TYPES:
+        return PREC_PRIMARY
+    if kind in _POSTFIX_TYPES:
+        # `x++` is postfix, `++x` is unary; both bind tighter than any binary operator.
+        return PREC_POSTFIX
+    if kind == "binary_expression":
+        return BINARY_PRECEDENCE.get(binary_operator(node), PREC_ASSIGN)
+    if kind in ("unary_expression", "pointer_expression", "cast_expression"):
+        return PREC_UNARY
+    if kind == "conditional_expression":
+        return PREC_CONDITIONAL
+    if kind == "assignment_expression":
+        return PREC_ASSIGN
+    if kind == "comma_expression":
+        return PREC_COMMA
+    return PREC_COMMA  # unknown: treat as loosest, so it always gets parentheses
+
+
+def required_precedence(node: Node) -> int:
+    """The least precedence an expression put in `node`'s place needs to keep its meaning."""
+    parent = node.parent
+    if parent is None:
+        return PREC_COMMA
+    kind = parent.type
+    if kind == "binary_expression":
+        prec = BINARY_PRECEDENCE.get(binary_operator(parent), PREC_PRIMARY)
+        left = parent.child_by_field_name("left")
+        # C's binary operators group left to right: the right operand must bind tighter.
+        return prec if left is not None and left.id == node.id else prec + 1
+    if kind in ("unary_expression", "pointer_expression", "cast_expression", "sizeof_expression"):
+        return PREC_UNARY
+    if kind in ("field_expression", "subscript_expression", "update_expression"):
+        arg = parent.child_by_field_name("argument")
+        if arg is not None and arg.id == node.id:
+            return PREC_POSTFIX
+        return PREC_COMMA + 1
+    if kind == "call_expression":
+        fn = parent.child_by_field_name("function")
+        return PREC_POSTFIX if fn is not None and fn.id == node.id else PREC_ASSIGN
+    if kind == "conditional_expression":
+        cond = parent.child_by_field_name("condition")
+        return PREC_CONDITIONAL + 1 if cond is not None and cond.id == node.id else PREC_ASSIGN
+    if kind in ("argument_list", "initializer_list", "init_declarator", "assignment_expression",
+                "return_statement", "subscript_argument_list", "initializer_pair"):
+        return PREC_ASSIGN
+    if kind in ("parenthesized_expression", "expression_statement", "comma_expression",
+                "condition_clause", "for_statement", "while_statement", "do_statement",
+                "if_statement", "switch_statement"):
+        return PREC_COMMA
+    return PREC_PRIMARY
+
+
+def strip_parens(node: Node) -> Node:
+    while node.type == "parenthesized_expression":
+        inner = [c for c in node.named_children if c.type != "comment"]
+        if len(inner) != 1:
+            break
+        node = inner[0]
+    return node
+
+
+def text(node: Node) -> str:
+    return node.text.decode("utf-8", "surrogateescape") if node.text is not None else ""
+
+
+# --- numbers ----------------------------------------------------------------------------------
+
+_NUMBER_SUFFIX = re.compile(r"(?i)(?:lf|hf|f|h|l|u|ul|ull|ll)$")
+
+
+def number_value(node: Node) -> float | None:
+    """The value of a numeric literal (`2`, `2.0`, `2.f`, `0.5h`, `2.0lf`), None if not one."""
+    node = strip_parens(node)
+    sign = 1.0
+    if node.type == "unary_expression" and binary_operator(node) in ("-", "+"):
+        if binary_operator(node) == "-":
+            sign = -1.0
+        arg = node.child_by_field_name("argument")
+        if arg is None:
+            return None
+        node = strip_parens(arg)
+    if node.type != "number_literal":
+        return None
+    raw = text(node).replace("'", "")
+    if raw.lower().startswith("0x"):
+        try:
+            return sign * float(int(_NUMBER_SUFFIX.sub("", raw), 16))
+        except ValueError:
+            return None
+    try:
+        return sign * float(_NUMBER_SUFFIX.sub("", raw))
+    except ValueError:
+        return None
+
+
+# --- callees ----------------------------------------------------------------------------------
+
+# C's math functions: each also spelled with an `f` (float) or `l` (long double) suffix.
+C_MATH = frozenset(
+    {
+        "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sqrt", "hypot", "fabs", "fmin",
+        "fmax", "floor", "ceil", "round", "lround", "llround", "lrint", "rint", "trunc", "exp",
+        "exp2", "log", "log2", "pow", "sinh", "cosh", "tanh", "fma", "copysign", "sincos", "cbrt",
+        "fmod", "sinpi", "cospi",
+    }
+)
+
+# Other spellings of the canonical names.
+ALIASES: dict[str, str] = {
+    "fabs": "abs", "fmin": "min", "fmax": "max", "rsqrt": "inversesqrt", "lerp": "mix",
+    "dotProduct": "dot", "crossProduct": "cross", "normalisedCopy": "normalize",
+    "Vector2DotProduct": "dot", "Vector3DotProduct": "dot", "Vector3CrossProduct": "cross",
+    "Vector2Normalize": "normalize", "Vector3Normalize": "normalize",
+    "Vector2Length": "length", "Vector3Length": "length",
+    "FVector::DotProduct": "dot", "FVector::CrossProduct": "cross",
+    "FVector2D::DotProduct": "dot", "FVector2D::CrossProduct": "cross",
+    "XMVector2Dot": "dot", "XMVector3Dot": "dot", "XMVector4Dot": "dot",
+    "XMVector2Cross": "cross", "XMVector3Cross": "cross",
+    "XMVector2Normalize": "normalize", "XMVector3Normalize": "normalize",
+    "XMVector2Length": "length", "XMVector3Length": "length",
+    "__sinf": "sin", "__cosf": "cos", "__tanf": "tan", "__fsqrt_rn": "sqrt",
+}
+
+# Built-ins and library functions known to have no side effects.
+PURE = frozenset(
+    set(C_MATH) | set(ALIASES.values())
+    | {
+        "abs", "min", "max", "clamp", "saturate", "inversesqrt", "dot", "cross", "normalize",
+        "length", "distance", "degrees", "radians", "mix", "sign", "step", "smoothstep",
+        "fract", "mod", "reflect", "refract", "faceforward", "transpose", "inverse",
+        "determinant", "length_squared", "rcp",
+    }
+)
+
+# Method spellings: `a.dot(b)` is dot(a, b) in Eigen, Godot, Bullet, Ogre.
+METHODS: dict[str, str] = {
+    "dot": "dot", "cross": "cross", "normalized": "normalize", "norm": "length",
+    "length": "length", "dotProduct": "dot", "crossProduct": "cross",
+    "normalisedCopy": "normalize",
+}
+
+_TEMPLATE_ARGS = re.compile(r"<[^<>]*>$")
+_SPACES = re.compile(r"\s+")
+
+
+@dataclass(frozen=True)
+class Callee:
+    """What a call calls: its canonical name (None when unknown), spelling and arguments."""
+
+    name: str | None
+    raw: str  # the callee's own text, e.g. "std::acos", "vec2"
+    spelling: Spelling
+    args: tuple[Node, ...]
+    constructor: bool = False  # `vec2(...)`, `float2(...)`: a type called as a function
+
+
+def call_arguments(call: Node) -> tuple[Node, ...]:
+    args = call.child_by_field_name("arguments")
+    if args is None:
+        return ()
+    return tuple(c for c in args.named_children if c.type != "comment")
+
+
+def callee(call: Node, dialect: Dialect) -> Callee:
+    fn = call.child_by_field_name("function")
+    args = call_arguments(call)
+    if fn is None:
+        return Callee(None, "", Spelling(), args)
+    if fn.type == "field_expression":
+        field = fn.child_by_field_name("field")
+        receiver = fn.child_by_field_name("argument")
+        name = text(field) if field is not None else ""
+        canonical = METHODS.get(name)
+        if canonical == "length" and not dialect.length_method:
+            canonical = None
+        if canonical is not None and receiver is not None:
+            return Callee(canonical, name, Spelling(method=True), (receiver, *args))
+        return Callee(None, name, Spelling(method=True), args)
+    if fn.type in ("primitive_type", "type_identifier", "sized_type_specifier"):
+        return Callee(None, text(fn), Spelling(), args, constructor=True)
+    raw = _SPACES.sub("", text(fn))
+    raw = _TEMPLATE_ARGS.sub("", raw)
+    return Callee(*canonical_name(raw, len(args), dialect), args)
+
+
+def canonical_name(raw: str, nargs: int, dialect: Dialect) -> tuple[str | None, str, Spelling]:
+    """`std::acosf` -> ("acos", raw, Spelling(prefix="std::", suffix="f"))."""
+    if raw.startswith("__") and raw in ALIASES:
+        # CUDA's fast float intrinsics: written back as the ordinary float functions.
+        return ALIASES[raw], raw, Spelling(suffix="f", fast=True)
+    prefix = ""
+    base = raw
+    for ns in dialect.namespaces:
+        if raw.startswith(ns):
+            prefix, base = ns, raw[len(ns):]
+            break
+    suffix = ""
+    if base in ALIASES:
+        name = ALIASES[base]
+    elif "::" in base:
+        return None, raw, Spelling(prefix=prefix)  # a class's static function we don't know
+    elif base in C_MATH or base in PURE:
+        name = base
+    elif dialect.c_suffixes and base[-1:] in ("f", "l") and base[:-1] in C_MATH:
+        name, suffix = base[:-1], base[-1]
+    else:
+        return None, raw, Spelling(prefix=prefix)
+    if name == "atan" and nargs == 2:
+        name = "atan2"  # GLSL's two-argument atan
+    return name, raw, Spelling(prefix=prefix, suffix=suffix)
+
+
+def spell(name: str, like: Spelling, dialect: Dialect) -> str | None:
+    """How the dialect writes the canonical function `name` in code spelled like `like`.
+
+    None when the language has no such function (a rule then writes another form)."""
+    if name == "inversesqrt":
+        if not dialect.inversesqrt:
+            return None
+        return like.prefix + dialect.inversesqrt
+    if name == "hypot" and not dialect.hypot:
+        return None
+    if name == "atan2":
+        name = dialect.atan2_spelling
+    suffix = like.suffix if dialect.c_suffixes and name in C_MATH else ""
+    prefix = like.prefix
+    if prefix in ("std::", "::") and name not in C_MATH:
+        prefix = ""  # <cmath> has sqrt and hypot, not length or normalize
+    return prefix + name + suffix
+
+
+# --- purity -----------------------------------------------------------------------------------
+
+_IMPURE_TYPES = frozenset({"assignment_expression", "update_expression", "comma_expression"})
+
+
+def iter_descendants(node: Node) -> Iterator[Node]:
+    """Every node below `node` (itself included), depth first, without recursion."""
+    cursor = node.walk()  # a cursor made from a node never climbs above it
+    while True:
+        yield cursor.node
+        if cursor.goto_first_child():
+            continue
+        while not cursor.goto_next_sibling():
+            if not cursor.goto_parent():
+                return
+
+
+def is_pure(node: Node, dialect: Dialect) -> bool:
+    """True when evaluating `node` twice, or not at all, cannot change what the program does."""
+    for sub in iter_descendants(node):
+        if sub.type in _IMPURE_TYPES or sub.type == "ERROR" or sub.is_missing:
+            return False
+        if sub.type == "call_expression":
+            info = callee(sub, dialect)
+            if not info.constructor and (info.name is None or info.name not in PURE):
+                return False
+    return True
+
+
+def error_count(root: Node) -> int:
+    """How many ERROR and MISSING nodes a tree holds (only erroneous subtrees are visited)."""
+    count = 0
+    stack = [root]
+    while stack:
+        node = stack.pop()
+        if node.type == "ERROR" or node.is_missing:
+            count += 1
+        stack.extend(c for c in node.children if c.has_error or c.is_missing)
+    return count

@@ -1,0 +1,3 @@
+from notrig.linter.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,19 @@
+"""The rules, one class each. The registry below is the public list of codes."""
+
+from __future__ import annotations
+
+from notrig.linter.rule import Rule
+
+from .round_trips import TrigInverseCofunction, TrigInverseIdentity, TrigMultipleOfInverse, TrigOfAtan2
+from .suppressions import UnusedSuppression
+
+RULES: tuple[Rule, ...] = (
+    TrigInverseIdentity(),
+    TrigInverseCofunction(),
+    TrigOfAtan2(),
+    TrigMultipleOfInverse(),
+    UnusedSuppression(),
+)
+
+BY_CODE: dict[str, Rule] = {rule.code: rule for rule in RULES}
+UNUSED_SUPPRESSION = UnusedSuppression.code

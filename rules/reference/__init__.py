@@ -1,0 +1,1 @@
+"""The trig-free reference library users can include."""

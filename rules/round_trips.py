@@ -1,0 +1,232 @@
+"""NT1: inverse-trig round trips, found and rewritten at the expression level."""
+
+from __future__ import annotations
+
+from typing import Iterator
+
+from notrig.linter.fixes import Applicability
+from notrig.linter.patterns import Match
+from notrig.linter.rule import FileContext, Finding, PatternRule, Rewrite, rewrite_finding
+from notrig.linter.syntax import text
+
+SAFE, UNSAFE = Applicability.SAFE, Applicability.UNSAFE
+
+_NEEDS_INVERSE = rb"a(?:cos|sin|tan)"
+_EXACT = "the identity holds wherever the original is finite, and the rewrite has fewer roundings"
+_DOMAIN = "the identity holds on [-1, 1], where the original is finite, and the rewrite is at least as accurate (measured)"
+_ATAN_OVERFLOW = "x*x overflows for |x| > 1.8e19 in float32, where the original gives ±1 or 0"
+
+
+class TrigInverseIdentity(PatternRule):
+    """## What it does
+    Finds a trigonometric function applied to its own inverse: `cos(acos(x))`,
+    `sin(asin(x))`, `tan(atan(x))`, also through a local (`float a = acos(x); ... cos(a)`).
+
+    ## Why is this bad?
+    The round trip computes an angle only to undo it. It costs two transcendental calls
+    and returns `x` with up to a few ulps of added error — and NaN when `x` strays a hair
+    outside [-1, 1] through rounding.
+
+    ## Example
+    ```c
+    float c = cosf(acosf(d));
+    ```
+
+    ## Use instead
+    ```c
+    float c = d;
+    ```
+
+    ## Fix safety
+    Safe: the result is `x` itself wherever the original is finite; where the original is NaN
+    (|x| > 1 for acos/asin) the rewrite returns `x`. A local left unread is removed with it.
+    """
+
+    code = "NT101"
+    name = "trig-inverse-identity"
+    summary = "`cos(acos(x))`, `sin(asin(x))`, `tan(atan(x))` → `x`"
+    needs = _NEEDS_INVERSE
+    rewrites = (
+        Rewrite("cos(acos($x))", ("$x",), SAFE, _EXACT),
+        Rewrite("sin(asin($x))", ("$x",), SAFE, _EXACT),
+        Rewrite("tan(atan($x))", ("$x",), SAFE, _EXACT),
+    )
+
+    def message(self, code: str, replacement: str) -> str:
+        return f"Inverse-trig round trip: `{code}` is just `{replacement}`"
+
+
+class TrigInverseCofunction(PatternRule):
+    """## What it does
+    Finds a trigonometric function of a different inverse: `sin(acos(x))`, `cos(asin(x))`,
+    `tan(acos(x))`, `tan(asin(x))`, `sin(atan(x))`, `cos(atan(x))`, also through locals.
+
+    ## Why is this bad?
+    Each is an algebraic function of `x`: `sin(acos(x)) = sqrt(1 - x²)`. The angle in
+    between costs two transcendental calls (about 21× slower at g++ -O2) and loses accuracy
+    near |x| = 1. The rewrite uses `sqrt((1 - x) * (1 + x))`, never `sqrt(1 - x*x)`, which
+    loses up to 512 ulp (float32) near ±1 by cancellation.
+
+    ## Example
+    ```glsl
+    float s = sin(acos(c));
+    float t = cos(atan(m));
+    ```
+
+    ## Use instead
+    ```glsl
+    float s = sqrt((1.0 - c) * (1.0 + c));
+    float t = inversesqrt(1.0 + m * m);
+    ```
+    C and C++ have no `inversesqrt`: they get `1 / sqrt(1 + m * m)`; HLSL gets `rsqrt`.
+
+    ## Fix safety
+    Safe for the acos/asin forms: equal on [-1, 1] and at least as accurate. Unsafe for the
+    atan forms: `x*x` overflows for |x| > 1.8e19 in float32, giving 0 where the original
+    gives ±1.
+    """
+
+    code = "NT102"
+    name = "trig-inverse-cofunction"
+    summary = "`sin(acos(x))` → `sqrt((1-x)*(1+x))`, `cos(atan(x))` → `inversesqrt(1+x*x)`, …"
+    needs = _NEEDS_INVERSE
+    rewrites = (
+        Rewrite("sin(acos($x))", ("sqrt((1 - $x) * (1 + $x))",), SAFE, _DOMAIN),
+        Rewrite("cos(asin($x))", ("sqrt((1 - $x) * (1 + $x))",), SAFE, _DOMAIN),
+        Rewrite("tan(acos($x))", ("sqrt((1 - $x) * (1 + $x)) / $x",), SAFE, _DOMAIN),
+        Rewrite("tan(asin($x))", ("$x / sqrt((1 - $x) * (1 + $x))",), SAFE, _DOMAIN),
+        Rewrite("sin(atan($x))", ("$x * inversesqrt(1 + $x * $x)", "$x / sqrt(1 + $x * $x)"), UNSAFE, _ATAN_OVERFLOW),
+        Rewrite("cos(atan($x))", ("inversesqrt(1 + $x * $x)", "1 / sqrt(1 + $x * $x)"), UNSAFE, _ATAN_OVERFLOW),
+    )
+
+    def message(self, code: str, replacement: str) -> str:
+        return f"Trig of an inverse trig: `{code}` is algebraic, use `{replacement}`"
+
+
+_ORIGIN = "at the origin atan2(0, 0) = 0 gives 0 or 1 where the rewrite gives NaN"
+_VEC2_TYPES = frozenset(
+    {
+        "vec2", "dvec2", "float2", "double2", "half2", "min16float2", "glm::vec2", "glm::dvec2",
+        "glm::fvec2", "make_float2", "make_double2", "Vector2", "Vector2f", "Vector2d",
+        "Eigen::Vector2f", "Eigen::Vector2d", "FVector2D", "Vec2", "Vec2f", "vec2f", "btVector2",
+        "Ogre::Vector2", "Vector2D",
+    }
+)
+
+
+class TrigOfAtan2(PatternRule):
+    """## What it does
+    Finds `sin`, `cos` or `tan` of `atan2(y, x)` (GLSL: the two-argument `atan(y, x)`), and a
+    2D vector built as `vec2(cos(a), sin(a))` from `a = atan2(v.y, v.x)`.
+
+    ## Why is this bad?
+    The angle is the direction of (x, y); its cosine and sine are that direction normalized:
+    `cos(atan2(y, x)) = x / hypot(x, y)`. Two transcendental calls become one square root.
+
+    ## Example
+    ```cpp
+    float a = std::atan2(d.y, d.x);
+    Vec2 dir(std::cos(a), std::sin(a));
+    ```
+
+    ## Use instead
+    ```cpp
+    Vec2 dir(d.x / std::hypot(d.x, d.y), d.y / std::hypot(d.x, d.y));
+    ```
+    Shaders get `normalize(vec2(x, y))` and `y / length(vec2(x, y))`.
+
+    ## Fix safety
+    Unsafe: at the origin `atan2(0, 0) = 0` gives (1, 0) where the rewrite gives NaN; without
+    `hypot` (shaders), `x*x + y*y` over- or underflows outside about [1e-19, 1.8e19] in float32.
+    """
+
+    code = "NT103"
+    name = "trig-of-atan2"
+    summary = "`cos(atan2(y,x))` → `x/hypot(x,y)`, `vec2(cos(a), sin(a))` → `normalize(v)`"
+    needs = rb"atan"
+    rewrites = (
+        Rewrite("sin(atan2($y, $x))", ("$y / hypot($x, $y)", "$y / length(vec2($x, $y))"), UNSAFE, _ORIGIN),
+        Rewrite("cos(atan2($y, $x))", ("$x / hypot($x, $y)", "$x / length(vec2($x, $y))"), UNSAFE, _ORIGIN),
+        Rewrite("tan(atan2($y, $x))", ("$y / $x",), UNSAFE, "the quotient is the same except where x = 0 and y = 0 (NaN instead of 0)"),
+    )
+    vectors = (
+        Rewrite("$T(cos(atan2($y, $x)), sin(atan2($y, $x)))",
+                ("$T($x / hypot($x, $y), $y / hypot($x, $y))", "normalize($T($x, $y))"), UNSAFE, _ORIGIN),
+        Rewrite("$T(sin(atan2($y, $x)), cos(atan2($y, $x)))",
+                ("$T($y / hypot($x, $y), $x / hypot($x, $y))", "normalize($T($y, $x))"), UNSAFE, _ORIGIN),
+    )
+
+    def message(self, code: str, replacement: str) -> str:
+        return f"Trig of atan2: `{code}` only normalizes the vector, use `{replacement}`"
+
+    def check(self, ctx: FileContext) -> Iterator[Finding]:
+        covered: list[tuple[int, int]] = []
+        for finding in self._vectors(ctx):
+            covered.append((finding.start, finding.end))
+            yield finding
+        for finding in super().check(ctx):
+            if not any(s <= finding.start and finding.end <= e for s, e in covered):
+                yield finding
+
+    def _vectors(self, ctx: FileContext) -> Iterator[Finding]:
+        for node in ctx.calls(None):  # constructors and unknown functions
+            fn = node.child_by_field_name("function")
+            if fn is None or " ".join(text(fn).split()) not in _VEC2_TYPES:
+                continue
+            for rewrite in self.vectors:
+                m: Match | None = ctx.match(rewrite.pattern, node)
+                if m is not None:
+                    finding = rewrite_finding(self, ctx, m, rewrite)
+                    if finding is not None:
+                        yield finding
+                    break
+
+
+class TrigMultipleOfInverse(PatternRule):
+    """## What it does
+    Finds half and double angles of an inverse: `sin(acos(c) / 2)`, `cos(0.5 * acos(c))`,
+    `cos(2 * acos(x))`, `sin(2 * asin(x))`, `sin(2 * atan(x))`, `cos(2 * atan(x))`,
+    `tan(2 * atan(x))`.
+
+    ## Why is this bad?
+    Half- and double-angle formulas turn each into arithmetic and one square root at most:
+    `sin(acos(c)/2) = sqrt((1 - c)/2)`. The trig form is about 20× slower and far less accurate
+    near the ends of the domain (438 vs 0.85 ulp in float32 for the half angles).
+
+    ## Example
+    ```hlsl
+    float s = sin(acos(c) * 0.5);
+    ```
+
+    ## Use instead
+    ```hlsl
+    float s = sqrt((1 - c) / 2);
+    ```
+
+    ## Fix safety
+    Safe for the acos and asin forms: equal on [-1, 1] and measured at least as accurate (the
+    half angles also return numbers where the original is NaN). Unsafe for the atan forms:
+    `x*x` overflows for |x| > 1.8e19 in float32.
+    """
+
+    code = "NT104"
+    name = "trig-multiple-of-inverse"
+    summary = "`sin(acos(c)/2)` → `sqrt((1-c)/2)`, `cos(2*acos(x))` → `2*x*x-1`, …"
+    needs = _NEEDS_INVERSE
+    _sqrt_1mx2 = "sqrt((1 - $x) * (1 + $x))"
+    rewrites = (
+        Rewrite("sin(acos($x) / 2)", ("sqrt((1 - $x) / 2)",), SAFE, _DOMAIN),
+        Rewrite("sin(0.5 * acos($x))", ("sqrt((1 - $x) / 2)",), SAFE, _DOMAIN),
+        Rewrite("cos(acos($x) / 2)", ("sqrt((1 + $x) / 2)",), SAFE, _DOMAIN),
+        Rewrite("cos(0.5 * acos($x))", ("sqrt((1 + $x) / 2)",), SAFE, _DOMAIN),
+        Rewrite("cos(2 * acos($x))", ("2 * $x * $x - 1",), SAFE, _DOMAIN),
+        Rewrite("sin(2 * acos($x))", (f"2 * $x * {_sqrt_1mx2}",), SAFE, _DOMAIN),
+        Rewrite("cos(2 * asin($x))", ("1 - 2 * $x * $x",), SAFE, _DOMAIN),
+        Rewrite("sin(2 * asin($x))", (f"2 * $x * {_sqrt_1mx2}",), SAFE, _DOMAIN),
+        Rewrite("sin(2 * atan($x))", ("2 * $x / (1 + $x * $x)",), UNSAFE, _ATAN_OVERFLOW),
+        Rewrite("cos(2 * atan($x))", ("(1 - $x) * (1 + $x) / (1 + $x * $x)",), UNSAFE, _ATAN_OVERFLOW),
+        Rewrite("tan(2 * atan($x))", ("2 * $x / ((1 - $x) * (1 + $x))",), UNSAFE, _ATAN_OVERFLOW),
+    )
+
+    def message(self, code: str, replacement: str) -> str:
+        return f"Trig of a multiple of an inverse trig: `{code}` is algebraic, use `{replacement}`"
