@@ -27,7 +27,7 @@ _SCOPE_TYPES = frozenset(
         "function_definition", "do_statement",
     }
 )
-_FUNCTION_TYPES = frozenset({"function_definition"})
+_FUNCTION_TYPES = frozenset({"function_definition", "lambda_expression"})
 _LOOP_TYPES = frozenset({"for_statement", "while_statement", "do_statement", "for_range_loop"})
 _CONST_METHODS = frozenset(METHODS) | {
     "x", "y", "z", "w", "size", "squaredNorm", "lengthSquared", "length2", "transpose",
@@ -55,6 +55,7 @@ class Variable:
     type_text: str
     is_const: bool
     written: bool = False
+    is_static: bool = False  # initialized once, by the first call: never the current value
     reads: list[Node] = field(default_factory=list)
 
 
@@ -113,6 +114,10 @@ def _is_const(declaration: Node) -> bool:
         if child.type in ("const", "constexpr"):
             return True
     return False
+
+
+def _is_static(declaration: Node) -> bool:
+    return any(c.type == "storage_class_specifier" and text(c) == "static" for c in declaration.children)
 
 
 def _declarators(declaration: Node) -> list[Node]:
@@ -286,6 +291,7 @@ class FunctionFacts:
         type_node = declaration.child_by_field_name("type")
         type_text = text(type_node) if type_node is not None else ""
         is_const = _is_const(declaration)
+        is_static = _is_static(declaration)
         for declarator in _declarators(declaration):
             ident = identifier_of_declarator(declarator)
             if ident is None:
@@ -302,7 +308,7 @@ class FunctionFacts:
                     writes.append(right)
             self.variables.append(Variable(
                 text(ident), ident, declaration, declarator, value, ident.end_byte, scope_end,
-                "local", type_text, is_const,
+                "local", type_text, is_const, is_static=is_static,
             ))
 
     def _written_arguments(self, call: Node) -> list[Node]:
@@ -353,7 +359,7 @@ class FunctionFacts:
             if glob is not None and glob.is_const and glob.value is not None:
                 return SeenThrough(glob.value, glob)
             return None
-        if var.kind != "local" or var.value is None or var.written:
+        if var.kind != "local" or var.value is None or var.written or var.is_static:
             return None
         if var.value.start_byte <= ident.start_byte < var.value.end_byte:
             return None

@@ -12,7 +12,7 @@ from __future__ import annotations
 import importlib
 import os
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import lru_cache
 from typing import Mapping
 
@@ -94,7 +94,7 @@ METAL = Dialect(
     hypot=False,
     vec2="float2",
     c_suffixes=False,
-    namespaces=("metal::precise::", "metal::fast::", "metal::", "::"),
+    namespaces=("metal::precise::", "metal::fast::", "metal::", "precise::", "fast::", "::"),
     references=True,
     sincos="sincos",
 )

@@ -209,21 +209,26 @@ class Template:
     def tree(self) -> P:
         return compile_expression(self.source)
 
-    def render(self, m: Match, dialect: Dialect, spelling: Spelling | None = None, *, bare: bool = False) -> str:
+    def render(self, m: Match, dialect: Dialect, spelling: Spelling | None = None, *, bare: bool = False,
+               constants: str = "") -> str:
         """The replacement text for `m.node`, parenthesized for where it stands (unless `bare`).
 
-        Raises Unavailable when the dialect lacks a function the template needs."""
-        out, prec = _render(self.tree, m, dialect, spelling or m.spelling)
+        `constants` is how integer constants are written: "int" (`1`), "float" (`1.0f`) or
+        "double" (`1.0`); by default the dialect's choice. Raises Unavailable when the dialect
+        lacks a function the template needs."""
+        style = constants or ("double" if dialect.float_constants else "int")
+        out, prec = _render(self.tree, m, dialect, spelling or m.spelling, style)
         if not bare and prec < required_precedence(m.node):
             out = f"({out})"
         return out
 
 
-def render_first(templates: tuple[Template, ...], m: Match, dialect: Dialect) -> tuple[Template, str]:
+def render_first(templates: tuple[Template, ...], m: Match, dialect: Dialect,
+                 constants: str = "") -> tuple[Template, str]:
     """The first template the dialect can write."""
     for template in templates:
         try:
-            return template, template.render(m, dialect)
+            return template, template.render(m, dialect, constants=constants)
         except Unavailable:
             continue
     raise Unavailable(", ".join(t.source for t in templates))
@@ -234,7 +239,10 @@ def _wrap(rendered: tuple[str, int], need: int) -> str:
     return f"({out})" if prec < need else out
 
 
-def _render(p: P, m: Match, dialect: Dialect, spelling: Spelling) -> tuple[str, int]:
+_CONSTANT_SUFFIX = {"int": "", "float": ".0f", "double": ".0"}
+
+
+def _render(p: P, m: Match, dialect: Dialect, spelling: Spelling, constants: str) -> tuple[str, int]:
     if p.kind == "mv":
         node = m.bindings[p.value]  # type: ignore[index]
         return text(node), precedence(node)
@@ -243,7 +251,7 @@ def _render(p: P, m: Match, dialect: Dialect, spelling: Spelling) -> tuple[str, 
     if p.kind == "num":
         value = float(p.value)  # type: ignore[arg-type]
         if value.is_integer():
-            lit = f"{int(value)}.0" if dialect.float_constants else str(int(value))
+            lit = f"{int(value)}{_CONSTANT_SUFFIX[constants]}"
         else:
             lit = repr(value)
         return lit, PREC_PRIMARY
@@ -252,17 +260,17 @@ def _render(p: P, m: Match, dialect: Dialect, spelling: Spelling) -> tuple[str, 
             name = text(m.bindings[p.callee_mv])
         else:
             name = _spell_template_name(str(p.value), spelling, dialect)
-        args = ", ".join(_wrap(_render(c, m, dialect, spelling), PREC_ASSIGN) for c in p.children)
+        args = ", ".join(_wrap(_render(c, m, dialect, spelling, constants), PREC_ASSIGN) for c in p.children)
         return f"{name}({args})", PREC_POSTFIX
     if p.kind == "bin":
         op = str(p.value)
         prec = BINARY_PRECEDENCE[op]
-        left = _wrap(_render(p.children[0], m, dialect, spelling), prec)
-        right = _wrap(_render(p.children[1], m, dialect, spelling), prec + 1)
+        left = _wrap(_render(p.children[0], m, dialect, spelling, constants), prec)
+        right = _wrap(_render(p.children[1], m, dialect, spelling, constants), prec + 1)
         return f"{left} {op} {right}", prec
     if p.kind == "unary":
         op = str(p.value)
-        arg = _wrap(_render(p.children[0], m, dialect, spelling), PREC_UNARY)
+        arg = _wrap(_render(p.children[0], m, dialect, spelling, constants), PREC_UNARY)
         if arg[:1] in ("-", "+") and op in ("-", "+"):
             arg = f"({arg})"
         return f"{op}{arg}", PREC_UNARY

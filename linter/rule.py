@@ -146,6 +146,31 @@ class FileContext:
         edit = Edit(match.node.start_byte, match.node.end_byte, content)
         return Fix(applicability, message, (edit,), tuple(dead), reason)
 
+    def constant_style(self, m: Match) -> str:
+        """How integer constants must be written next to the matched operands.
+
+        GLSL wants `1.0`. glm's operators are templates that deduce the scalar type, so
+        `1 - v` does not compile for a glm::vec3: write `1.0f`, or `1.0` for double operands."""
+        if self.dialect.float_constants:
+            return "double"
+        if m.spelling.prefix != "glm::":
+            return "int"
+        return "double" if any(self.is_double(n) for n in m.bindings.values()) else "float"
+
+    def is_double(self, node: Node) -> bool:
+        """Whether the declared type of a variable the expression reads is double precision."""
+        from .syntax import iter_descendants, text as node_text
+
+        for sub in iter_descendants(node):
+            if sub.type != "identifier":
+                continue
+            facts = self.facts.facts_for(sub)
+            var = facts.resolve(sub) if facts is not None else None
+            var = var or self.facts.globals.get(node_text(sub))
+            if var is not None and re.search(r"double|\bdvec|\bdmat|\bdquat|\w+d\b", var.type_text):
+                return True
+        return False
+
     def display_only(self, message: str, reason: str = "") -> Fix:
         return Fix(Applicability.DISPLAY_ONLY, message, (), (), reason)
 
@@ -196,11 +221,12 @@ def rewrite_finding(rule: Rule, ctx: FileContext, m: Match, rewrite: Rewrite) ->
     from .syntax import is_pure, text
 
     code = " ".join(text(m.node).split())
+    constants = ctx.constant_style(m)
     try:
-        template, content = render_first(tuple(Template(t) for t in rewrite.templates), m, ctx.dialect)
+        template, content = render_first(tuple(Template(t) for t in rewrite.templates), m, ctx.dialect, constants)
     except Unavailable:
         return None
-    message = rule.message(code, template.render(m, ctx.dialect, bare=True))  # type: ignore[attr-defined]
+    message = rule.message(code, template.render(m, ctx.dialect, bare=True, constants=constants))  # type: ignore[attr-defined]
     repeated = {name for name in m.bindings if template.source.count("$" + name) > 1}
     impure = [name for name in repeated if not is_pure(m.bindings[name], ctx.dialect)]
     if impure:

@@ -266,10 +266,21 @@ def canonical_name(raw: str, nargs: int, dialect: Dialect) -> tuple[str | None, 
     return name, raw, Spelling(prefix=prefix, suffix=suffix)
 
 
+# Functions a C++ math namespace lacks, and where to take them from instead.
+_NAMESPACE_GAPS = {"glm::": {"hypot": "std::hypot"}}
+# Namespaces that have inversesqrt although the language's C library does not.
+_NAMESPACE_INVERSESQRT = {"glm::": "glm::inversesqrt", "sycl::": "sycl::rsqrt", "cl::sycl::": "cl::sycl::rsqrt"}
+
+
 def spell(name: str, like: Spelling, dialect: Dialect) -> str | None:
     """How the dialect writes the canonical function `name` in code spelled like `like`.
 
     None when the language has no such function (a rule then writes another form)."""
+    gap = _NAMESPACE_GAPS.get(like.prefix, {}).get(name)
+    if gap is not None:
+        return gap + (like.suffix if dialect.c_suffixes else "")
+    if name == "inversesqrt" and like.prefix in _NAMESPACE_INVERSESQRT:
+        return _NAMESPACE_INVERSESQRT[like.prefix]
     if name == "inversesqrt":
         if not dialect.inversesqrt:
             return None
