@@ -13,10 +13,11 @@ from __future__ import annotations
 import difflib
 import os
 import sys
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
-from typing import Any, Callable, Collection, Mapping, Sequence
+from typing import Any
 
 import pathspec
 
@@ -149,7 +150,7 @@ def load_settings(
     known_codes: Collection[str],
     known_rule_options: Mapping[str, type] = {},
 ) -> Settings:
-    """Reads and validates one config file. A pyproject.toml without [tool.notrig] gives defaults."""
+    """Reads and validates one config file; a pyproject.toml without [tool.notrig] is defaults."""
     path = Path(os.path.abspath(path))
     table = _notrig_table(path, _read_toml(path)) or {}
     reader = _TableReader(path, tuple(known_codes), known_rule_options)
@@ -379,21 +380,22 @@ class _Selection:
     ignore: tuple[str, ...]
 
     def apply(self, enabled: set[str], known_codes: Sequence[str]) -> set[str]:
-        enablers = (self.select or ()) + self.extend_select
-        # Within a layer the most specific selector decides; on a tie, ignore wins.
-        verdicts = {}
-        for code in known_codes:
-            best = max(
-                [(len(s), False) for s in enablers if code.startswith(s)]
-                + [(len(s), True) for s in self.ignore if code.startswith(s)],
-                default=None,
-            )
-            if best is not None:
-                verdicts[code] = not best[1]
+        verdicts = {code: on for code in known_codes if (on := self._verdict(code)) is not None}
+        switched_on = {code for code, on in verdicts.items() if on}
         if self.select is not None:
-            # `select` replaces what earlier layers (or the defaults) chose.
-            return {code for code, on in verdicts.items() if on}
-        return (enabled | {c for c, on in verdicts.items() if on}) - {c for c, on in verdicts.items() if not on}
+            return switched_on  # `select` replaces what earlier layers (or the defaults) chose
+        return (enabled - verdicts.keys()) | switched_on
+
+    def _verdict(self, code: str) -> bool | None:
+        """On or off by the most specific selector matching `code` (ignore wins a tie); None
+        when no selector of this layer matches it."""
+        enablers = (self.select or ()) + self.extend_select
+        matches = [(len(s), False) for s in enablers if code.startswith(s)]
+        matches += [(len(s), True) for s in self.ignore if code.startswith(s)]
+        if not matches:
+            return None
+        _, ignored = max(matches)
+        return not ignored
 
 
 def select_codes(

@@ -13,6 +13,7 @@ Facts are computed lazily, per function, the first time a rule asks.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 from tree_sitter import Node
@@ -34,6 +35,13 @@ _CONST_METHODS = frozenset(METHODS) | {
     "inverse", "eval", "cast", "get", "at", "begin", "end", "cbegin", "cend", "empty", "rows",
     "cols", "angle", "axis", "normal", "data",
 }
+# Calls in C++-like code that take their arguments by value or const reference, although
+# we cannot see their signatures: constructors of value types (`glm::vec3(x, y, z)`, `Vec2(a, b)`,
+# CUDA's `make_float2`) and the glm and standard libraries, but for the few that write.
+_CONSTRUCTOR_NAME = re.compile(r"^(?:[A-Z]\w*|[a-z]?(?:vec|mat|quat)\d\w*|(?:float|double|half|int|uint|bool)\d(?:x\d)?|make_\w+)$")
+_VALUE_NAMESPACES = ("std::", "glm::")
+_WRITING_STD = frozenset({"swap", "exchange", "iter_swap", "getline", "iota", "fill", "sort", "reverse",
+                          "shuffle", "tie", "modf", "frexp", "remquo", "sincos", "move", "forward"})
 _DECLARATOR_WRAPPERS = frozenset(
     {"pointer_declarator", "reference_declarator", "array_declarator", "parenthesized_declarator",
      "init_declarator", "attributed_declarator"}
@@ -81,7 +89,10 @@ class SeenThrough:
 
 def identifier_of_declarator(node: Node | None) -> Node | None:
     while node is not None and node.type in _DECLARATOR_WRAPPERS:
-        node = node.child_by_field_name("declarator")
+        inner = node.child_by_field_name("declarator")
+        if inner is None:  # C++'s reference_declarator has no field name for its child
+            inner = next((c for c in node.named_children if c.type not in ("type_qualifier", "ms_pointer_modifier")), None)
+        node = inner
     if node is not None and node.type in ("identifier", "field_identifier"):
         return node
     return None
@@ -229,6 +240,7 @@ class FunctionFacts:
         self.variables: list[Variable] = []
         self._by_name: dict[str, list[Variable]] = {}
         self.loops: list[Loop] = []
+        self.write_sites: list[tuple[Node, Variable]] = []  # where each variable is written
         self._uses: list[Node] = []
         self._scan()
 
@@ -273,6 +285,7 @@ class FunctionFacts:
             var = self.resolve(base) or self.file.globals.get(text(base))
             if var is not None:
                 var.written = True
+                self.write_sites.append((base, var))
 
     def _add_parameter(self, param: Node) -> None:
         ident = identifier_of_declarator(param.child_by_field_name("declarator"))
@@ -332,7 +345,11 @@ class FunctionFacts:
         if name in self.file.writing_params:
             positions = self.file.writing_params[name]
             return [a for i, a in enumerate(args) if i in positions]
-        return args if dialect.references else []
+        if not dialect.references or _CONSTRUCTOR_NAME.match(name):
+            return []
+        if info.raw.startswith(_VALUE_NAMESPACES) and name not in _WRITING_STD:
+            return []
+        return args
 
     # -- queries ----------------------------------------------------------------------------
 
@@ -408,6 +425,25 @@ class FunctionFacts:
     def _written_unresolved(self, name: str) -> bool:
         glob = self.file.globals.get(name)
         return glob is not None and glob.written
+
+    def written_within(self, var: Variable, region: Node) -> bool:
+        """Whether `var` is written anywhere inside `region` (a loop, a block)."""
+        return any(v is var and region.start_byte <= n.start_byte < region.end_byte for n, v in self.write_sites)
+
+    def invariant_in(self, expr: Node, region: Node) -> bool:
+        """Whether `expr` reads nothing that `region` writes and calls nothing impure."""
+        from .syntax import is_pure
+
+        if not is_pure(expr, self.file.dialect):
+            return False
+        for sub in iter_descendants(expr):
+            if sub.type == "identifier":
+                var = self.resolve(sub) or self.file.globals.get(text(sub))
+                if var is not None and self.written_within(var, region):
+                    return False
+                if var is not None and region.start_byte <= var.node.start_byte < region.end_byte:
+                    return False  # declared inside: a new value each time round
+        return True
 
     def enclosing_loops(self, node: Node) -> list[Loop]:
         return [loop for loop in self.loops

@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import os
 import stat
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Iterable, Iterator, Mapping, Sequence
 
 import pathspec
 
@@ -104,7 +104,9 @@ class _Rules:
 
 def _active(spec: pathspec.GitIgnoreSpec) -> tuple[pathspec.RegexPattern, ...]:
     # Comments and blank lines compile to patterns with no opinion (include None).
-    return tuple(p for p in spec.patterns if isinstance(p, pathspec.RegexPattern) and p.include is not None)
+    return tuple(
+        p for p in spec.patterns if isinstance(p, pathspec.RegexPattern) and p.include is not None
+    )
 
 
 @dataclass(frozen=True)
@@ -262,7 +264,11 @@ class _Discovery:
         language = self._language(entry.name, directory.settings)
         if language is None or self._pruned(directory, entry.name, is_dir=False):
             return None
-        real = os.path.realpath(entry.path) if entry.is_symlink() else os.path.join(directory.real, entry.name)
+        real = (
+            os.path.realpath(entry.path)
+            if entry.is_symlink()
+            else os.path.join(directory.real, entry.name)
+        )
         if real in self.seen:
             return None
         self.seen.add(real)
@@ -271,7 +277,9 @@ class _Discovery:
     def _pruned(self, directory: _Directory, name: str, *, is_dir: bool) -> bool:
         if _excluded(directory.excludes, name, is_dir):
             return True
-        return directory.settings.respect_gitignore and _gitignored(directory.gitignores, name, is_dir)
+        return directory.settings.respect_gitignore and _gitignored(
+            directory.gitignores, name, is_dir
+        )
 
     # Directories: the one named on the command line, and each one entered below it.
 
@@ -377,7 +385,8 @@ def _parts_below(base: str, path: str) -> list[str] | None:
 
 
 def _kind(entry: os.DirEntry[str]) -> str | None:
-    """"dir" for a real directory, "file" for a file or a link to one; None for the rest."""
+    """What a walk does with an entry: enter a "dir", check a "file" (or a link to one), or
+    skip it (None)."""
     try:
         if entry.is_dir(follow_symlinks=False):
             return "dir"  # a symlinked directory is never entered: no loops, no escapes

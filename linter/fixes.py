@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Iterable, Sequence
 
 from .dataflow import Variable
-from .syntax import is_pure
+from .syntax import is_pure, iter_descendants
 from .languages import Dialect
 
 
@@ -77,6 +77,8 @@ def declaration_removal(var: Variable, src: bytes, dialect: Dialect) -> DeadDecl
         return None  # a for-loop initializer, a condition: leave it
     if not is_pure(var.value, dialect):
         return None
+    if any(sub.type == "comment" for sub in iter_descendants(decl)):
+        return None  # a comment inside the declaration would go with it
     declarators = decl.children_by_field_name("declarator")
     reads = tuple((r.start_byte, r.end_byte) for r in var.reads)
     if len(declarators) == 1:

@@ -57,6 +57,9 @@ class Dialect:
     out_builtins: frozenset[str] = frozenset()
     # Method names that are not the vector length (GLSL's v.length() counts components).
     length_method: bool = True
+    # How a fix brings in a reference-library helper: "include" a header, or "paste" the
+    # definition once above the first function (shading languages compile one file).
+    helper_style: str = "include"
 
 
 @dataclass(frozen=True)
@@ -106,6 +109,7 @@ GLSL = Dialect(
     atan2_spelling="atan",
     vec2="vec2",
     c_suffixes=False,
+    helper_style="paste",
     out_builtins=frozenset({"modf", "frexp", "uaddCarry", "usubBorrow", "umulExtended", "imulExtended"}),
     length_method=False,
 )
@@ -116,6 +120,7 @@ HLSL = Dialect(
     vec2="float2",
     c_suffixes=False,
     sincos="sincos",
+    helper_style="paste",
     out_builtins=frozenset(
         {
             "sincos",

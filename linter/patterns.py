@@ -168,7 +168,7 @@ class Matcher:
                 if fn is None or p.callee_mv in m.bindings:
                     return False
                 m.bindings[p.callee_mv] = fn
-            elif info.name != p.value:
+            elif info.name != p.value and not (info.name is None and info.raw == p.value):
                 return False
             m.calls.append((node, info))
             return all(self._match(cp, arg, m) for cp, arg in zip(p.children, info.args))

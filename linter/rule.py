@@ -24,6 +24,7 @@ from .patterns import Match, Matcher
 from .syntax import callee
 
 BOM = b"\xef\xbb\xbf"
+_INTEGER_TYPE = re.compile(r"\b(?:int|unsigned|signed|long|short|char|bool|uint|u?int\d+_t|size_t|ptrdiff_t|[iu]vec\d)\b")
 
 
 @dataclass(frozen=True)
@@ -144,7 +145,19 @@ class FileContext:
             if removal is not None:
                 dead.append(removal)
         edit = Edit(match.node.start_byte, match.node.end_byte, content)
+        if applicability is Applicability.SAFE and self._drops_comment(match):
+            applicability, reason = Applicability.UNSAFE, "the fix would delete a comment inside the expression"
         return Fix(applicability, message, (edit,), tuple(dead), reason)
+
+    def _drops_comment(self, match: Match) -> bool:
+        """Whether the replaced expression holds a comment that no bound part carries over."""
+        from .syntax import iter_descendants
+
+        kept = [(n.start_byte, n.end_byte) for n in match.bindings.values()]
+        for sub in iter_descendants(match.node):
+            if sub.type == "comment" and not any(a <= sub.start_byte and sub.end_byte <= b for a, b in kept):
+                return True
+        return False
 
     def constant_style(self, m: Match) -> str:
         """How integer constants must be written next to the matched operands.
@@ -170,6 +183,68 @@ class FileContext:
             if var is not None and re.search(r"double|\bdvec|\bdmat|\bdquat|\w+d\b", var.type_text):
                 return True
         return False
+
+    def is_integer(self, node: Node) -> bool:
+        """Whether an operand is an integer literal or a variable declared with an integer type."""
+        from .syntax import strip_parens, text as node_text
+
+        node = strip_parens(node)
+        if node.type == "number_literal":
+            raw = node_text(node).lower()
+            return not raw.startswith("0x") and not any(c in raw for c in ".ef") or \
+                (raw.startswith("0x") and "p" not in raw)
+        if node.type != "identifier":
+            return False
+        facts = self.facts.facts_for(node)
+        var = facts.resolve(node) if facts is not None else None
+        var = var or self.facts.globals.get(node_text(node))
+        return var is not None and bool(_INTEGER_TYPE.search(var.type_text)) and \
+            not re.search(r"float|double|half|vec|mat", var.type_text)
+
+    # -- fixes that insert code ----------------------------------------------------------
+
+    def statement_of(self, node: Node) -> Node:
+        """The statement (or declaration) directly inside a block that contains `node`."""
+        while node.parent is not None and node.parent.type not in ("compound_statement", "translation_unit"):
+            node = node.parent
+        return node
+
+    def insert_before_statement(self, node: Node, code: str) -> Edit:
+        """An edit adding `code` (one or more lines) before the statement holding `node`,
+        indented like it."""
+        stmt = self.statement_of(node)
+        line_start = self.src.rfind(b"\n", 0, stmt.start_byte) + 1
+        before = self.src[line_start:stmt.start_byte]
+        lines = code.splitlines()
+        if before.strip():
+            return Edit(stmt.start_byte, stmt.start_byte, " ".join(lines) + " ")
+        indent = before.decode("utf-8", "surrogateescape")
+        return Edit(line_start, line_start, "".join(indent + line + "\n" for line in lines))
+
+    def helper(self, name: str, definition: str, header: str) -> Edit | None:
+        """The edit that makes helper `name` available, or None when the file already has it.
+
+        C-like languages get `#include "header"` after the file's leading includes; shading
+        languages get `definition` pasted once above the first function. Every fix that needs
+        the same helper produces the same edit, and identical edits are applied once."""
+        if self.dialect.helper_style == "include":
+            if re.search(rb'#\s*include\s*["<]' + re.escape(header.encode()) + rb'[">]', self.src):
+                return None
+            position = len(BOM) if self.src.startswith(BOM) else 0
+            for child in self.root.children:
+                if child.type == "preproc_include":
+                    position = child.end_byte
+                elif child.type not in ("comment", "preproc_call", "preproc_def"):
+                    break
+            if position and self.src[position - 1:position] != b"\n":
+                return Edit(position, position, f"\n#include \"{header}\"")
+            return Edit(position, position, f"#include \"{header}\"\n")
+        if re.search(rb"\b" + re.escape(name.encode()) + rb"\s*\([^;{]*\)\s*\{", self.src):
+            return None  # already defined here
+        first = next((c for c in self.root.children if c.type == "function_definition"), None)
+        position = first.start_byte if first is not None else len(self.src)
+        block = definition.rstrip("\n") + "\n\n"
+        return Edit(position, position, block)
 
     def display_only(self, message: str, reason: str = "") -> Fix:
         return Fix(Applicability.DISPLAY_ONLY, message, (), (), reason)
@@ -235,5 +310,10 @@ def rewrite_finding(rule: Rule, ctx: FileContext, m: Match, rewrite: Rewrite) ->
             "the argument has side effects or calls an unknown function and would be evaluated twice; bind it to a local first",
         )
     else:
-        fix = ctx.replacement(m, content, rewrite.applicability, f"Replace with `{content}`", rewrite.reason)
+        level, reason = rewrite.applicability, rewrite.reason
+        if template.source.startswith("$") and template.source[1:].isidentifier() and \
+                ctx.is_integer(m.bindings[template.source[1:]]):
+            # `cos(acos(n)) / 2` is a floating-point division; `n / 2` would not be.
+            level, reason = Applicability.UNSAFE, "the operand is an integer: the original computed in floating point"
+        fix = ctx.replacement(m, content, level, f"Replace with `{content}`", reason)
     return ctx.finding(rule, m.node, message, fix)
