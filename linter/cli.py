@@ -13,7 +13,7 @@ from typing import Sequence, TextIO
 
 from notrig import __version__
 
-from .config import ConfigError, SettingsResolver, per_file_ignored, select_codes
+from .config import ConfigError, Settings, SettingsResolver, per_file_ignored, select_codes
 from .files import DiscoveryError, SourceFile, discover
 from .languages import LANGUAGES
 from .runner import DEFAULT_MAX_FILE_SIZE, CheckOptions, FileResult, run
@@ -25,6 +25,11 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # usage errors exit 2, like every linter
         self.print_usage(sys.stderr)
         self.exit(EXIT_ERROR, f"notrig: error: {message}\n")
+
+    def convert_arg_line_to_args(self, arg_line: str) -> list[str]:
+        # One path per line in an @listfile; a blank line is no argument (argparse would pass
+        # "", which names the working directory and checks everything in it).
+        return [arg_line] if arg_line.strip() else []
 
 
 def _selectors(value: str) -> list[str]:
@@ -134,6 +139,10 @@ def check_command(args: argparse.Namespace) -> int:
     paths = args.paths or ["."]
     errors: list[str] = []
     try:
+        # Validate the command line's selectors now, not only when a file needs them: a typo
+        # must fail the run even when no file is found.
+        select_codes(known, Settings(), cli_select=args.select, cli_ignore=args.ignore,
+                     cli_extend_select=args.extend_select, default_codes=defaults)
         resolver = SettingsResolver(known, cli_config=args.config)
         files: list[SourceFile] = []
         for item in discover(paths, resolver, force_exclude=args.force_exclude,
@@ -178,7 +187,9 @@ def check_command(args: argparse.Namespace) -> int:
         fixed = sum(sum(r.fixed.values()) for r in results)
         if not args.quiet:
             print(f"Would fix {fixed} error{'s' if fixed != 1 else ''}.", file=sys.stderr)
-        return EXIT_ERROR if errors else (EXIT_FINDINGS if changed else EXIT_CLEAN)
+        if errors:
+            return EXIT_ERROR
+        return EXIT_FINDINGS if changed and not args.exit_zero else EXIT_CLEAN
 
     if args.statistics:
         _print_statistics(results, out, unsafe_any)
@@ -198,7 +209,9 @@ def check_command(args: argparse.Namespace) -> int:
     if args.show_fixes:
         _print_fixes(results, out)
     remaining = sum(len(r.findings) for r in results)
-    if not args.quiet and args.output_format != "json" and not args.statistics:
+    # After the statistics table too, as ruff does (an empty table prints nothing at all).
+    summary = remaining > 0 if args.statistics else args.output_format != "json"
+    if summary and not args.quiet:
         _print_summary(results, out, unsafe_any, args.fix)
     if errors:
         return EXIT_ERROR
@@ -233,9 +246,10 @@ def _print_statistics(results: list[FileResult], out: TextIO, unsafe: bool) -> N
             ok = f.fix is not None and bool(f.fix.edits) and f.fix.applicability.applies(unsafe)
             fixable[f.code] = fixable.get(f.code, False) or ok
     width = max((len(str(n)) for n in counts.values()), default=1)
+    any_fixable = any(fixable.values())  # as ruff: no marker column when nothing is fixable
     for code, n in sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])):
-        mark = "[*]" if fixable[code] else "[ ]"
-        out.write(f"{n:>{width}}\t{code}\t{mark} {names[code]}\n")
+        mark = ("[*] " if fixable[code] else "[ ] ") if any_fixable else ""
+        out.write(f"{n:>{width}}\t{code}\t{mark}{names[code]}\n")
 
 
 def _print_fixes(results: list[FileResult], out: TextIO) -> None:
@@ -260,7 +274,7 @@ def _print_summary(results: list[FileResult], out: TextIO, unsafe: bool, fixing:
         out.write("All checks passed!\n")
         return
     s = lambda n: "s" if n != 1 else ""  # noqa: E731
-    if fixing:
+    if fixed:
         out.write(f"Found {len(remaining) + fixed} error{s(len(remaining) + fixed)} "
                   f"({fixed} fixed, {len(remaining)} remaining).\n")
     else:

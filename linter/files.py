@@ -15,9 +15,11 @@ match something below it prune its contents.
 from __future__ import annotations
 
 import os
+import re
 import stat
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from pathlib import Path
 
 import pathspec
@@ -138,9 +140,20 @@ class _Layer:
         # patterns that name a place under the base are set aside.
         return _Layer(rules, None, rules.anchored)
 
+    @cached_property
+    def _any(self) -> re.Pattern[str] | None:
+        """All live patterns as one regex: most entries match none, and one search says so."""
+        live = [p.regex.pattern for i, p in enumerate(self.rules.patterns)
+                if i not in self.inherited and p.regex is not None]
+        # pathspec names a group in every pattern; one regex may define a name only once.
+        live = [re.sub(r"\(\?P<\w+>", "(?:", r) for r in live]
+        return re.compile("|".join(f"(?:{r})" for r in live)) if live else None
+
     def verdict(self, name: str, is_dir: bool) -> bool | None:
         """True: the entry is ignored; False: re-included by a `!` pattern; None: no opinion."""
         path = self._child(name) + ("/" if is_dir else "")
+        if self._any is None or self._any.search(path) is None:
+            return None
         patterns = self.rules.patterns
         for index in range(len(patterns) - 1, -1, -1):
             if index not in self.inherited and patterns[index].match_file(path) is not None:

@@ -52,8 +52,9 @@ class Rule:
     name: ClassVar[str]
     summary: ClassVar[str]  # one line for tables
     default_enabled: ClassVar[bool] = True
-    # The rule can only fire in a file whose bytes match this (checked before parsing).
-    needs: ClassVar[bytes] = rb"."
+    # The rule can only fire in a file whose bytes contain one of these (checked before
+    # parsing, with `in`: a substring scan runs at memory speed, a regex does not).
+    needs: ClassVar[tuple[bytes, ...]] = (b"",)
 
     def check(self, ctx: "FileContext") -> Iterable[Finding]:
         raise NotImplementedError
@@ -82,6 +83,31 @@ class LineIndex:
         start = self.starts[row - 1]
         end = self.starts[row] if row < len(self.starts) else len(self.src)
         return self.src[start:end].rstrip(b"\r\n")
+
+
+_TAIL = re.compile(rb"[A-Za-z_]\w*(?=\s*(?:<[^()]*>)?\s*$)")
+
+
+@lru_cache(maxsize=4096)
+def _tail_canonical(tail: str, dialect: Dialect) -> frozenset[str | None]:
+    """The canonical names a call whose callee ends in `tail` can have (method forms too)."""
+    from .syntax import METHODS, canonical_name
+
+    names: set[str | None] = {canonical_name(tail, 1, dialect)[0], canonical_name(tail, 2, dialect)[0]}
+    names.add(METHODS.get(tail))
+    if "::" not in tail:
+        for ns in dialect.namespaces:
+            names.add(canonical_name(ns + tail, 1, dialect)[0])
+    from .syntax import ALIASES
+
+    for raw, name in ALIASES.items():  # `FVector::DotProduct` ends in `DotProduct`
+        if raw.endswith("::" + tail):
+            names.add(name)
+    return frozenset(names)
+
+
+def _tail_may_be(tail: str, dialect: Dialect, wanted: set[str | None]) -> bool:
+    return bool(_tail_canonical(tail, dialect) & wanted)
 
 
 @lru_cache(maxsize=None)
@@ -113,18 +139,27 @@ class FileContext:
         return Matcher(self.dialect, self.facts)
 
     @cached_property
-    def _calls(self) -> dict[str | None, list[Node]]:
-        index: dict[str | None, list[Node]] = {}
+    def _calls_by_tail(self) -> dict[bytes, list[Node]]:
+        """Every call, keyed by the last word of its callee (`acosf`, `acos` of `std::acos`,
+        `dot` of `a.dot`): cheap to build; canonical names are worked out only on demand."""
+        index: dict[bytes, list[Node]] = {}
         captures = QueryCursor(_call_query(self.language)).captures(self.root)
-        for node in sorted(captures.get("call", ()), key=lambda n: n.start_byte):
-            index.setdefault(callee(node, self.dialect).name, []).append(node)
+        for node in captures.get("call", ()):
+            fn = node.child_by_field_name("function")
+            raw = fn.text if fn is not None and fn.text is not None else b""
+            tail = _TAIL.search(raw)
+            index.setdefault(tail.group(0) if tail else raw, []).append(node)
         return index
 
-    def calls(self, *names: str) -> Iterator[Node]:
-        """Calls of the canonical functions `names`, in source order."""
-        nodes = [n for name in names for n in self._calls.get(name, ())]
-        if len(names) > 1:
-            nodes.sort(key=lambda n: n.start_byte)
+    def calls(self, *names: str | None) -> Iterator[Node]:
+        """Calls of the canonical functions `names` (None: calls of unknown functions and
+        constructors), in source order."""
+        wanted = set(names)
+        nodes: list[Node] = []
+        for tail, group in self._calls_by_tail.items():
+            if _tail_may_be(tail.decode("utf-8", "surrogateescape"), self.dialect, wanted):
+                nodes.extend(n for n in group if callee(n, self.dialect).name in wanted)
+        nodes.sort(key=lambda n: n.start_byte)
         return iter(nodes)
 
     def match(self, pattern: str, node: Node) -> Match | None:

@@ -45,7 +45,7 @@ class FileResult:
     findings: list[Finding] = field(default_factory=list)
     fixed: dict[str, int] = field(default_factory=dict)  # code -> fixes applied
     source: bytes = b""  # the (fixed) text the findings refer to
-    original: bytes | None = None  # set when fixes changed the file
+    original: bytes | None = None  # `source` before the fixes (same encoding), set when they changed it
     warnings: list[str] = field(default_factory=list)
     error: str | None = None  # the file could not be read or written
 
@@ -89,10 +89,23 @@ def _unused_rule() -> Rule:
 
 
 @lru_cache(maxsize=64)
-def prefilter(enabled: frozenset[str]) -> re.Pattern[bytes] | None:
-    """One regex for the bytes any enabled rule needs; None when nothing can fire."""
-    needs = [rule.needs for rule in _rules() if rule.code in enabled]
-    return re.compile(b"|".join(b"(?:" + n + b")" for n in needs)) if needs else None
+def prefilter(enabled: frozenset[str]) -> tuple[bytes, ...]:
+    """The byte strings one of which a file must contain for any enabled rule to fire."""
+    return tuple(sorted({n for rule in _rules() if rule.code in enabled for n in rule.needs}))
+
+
+_WORD = frozenset(b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_")
+
+
+def _wanted(src: bytes, needles: tuple[bytes, ...]) -> bool:
+    """Whether `src` holds a needle at the start of a word (`acosf`, `std::acos`, not `basin`)."""
+    for needle in needles:
+        i = src.find(needle)
+        while i >= 0:
+            if i == 0 or src[i - 1] not in _WORD:
+                return True
+            i = src.find(needle, i + 1)
+    return False
 
 
 @dataclass
@@ -110,7 +123,7 @@ def analyze(src: bytes, language: Language, enabled: frozenset[str], path: str =
     if file_codes:
         enabled = frozenset(c for c in enabled if not any(c.startswith(s) for s in file_codes))
     unused = _unused_rule()
-    active = [r for r in _rules() if r.code in enabled and r.code != unused.code and re.search(r.needs, src)]
+    active = [r for r in _rules() if r.code in enabled and r.code != unused.code and _wanted(src, r.needs)]
     check_unused = unused.code in enabled and _SUPPRESSION_MARK in src
     if not active and not check_unused:
         return Analysis([], None, [])
@@ -165,7 +178,10 @@ def fix_source(src: bytes, language: Language, options: CheckOptions, path: str,
         src = new
         analysis = analyze(src, language, options.enabled, path)
     else:
-        result.warnings.append(f"{path}: fixes still changing the file after {MAX_PASSES} passes; stopped")
+        # The cap was reached; converging on the last allowed pass is no failure.
+        pending = [f.fix for f in analysis.findings if f.fix is not None and _fix_key(f) not in dropped]
+        if choose(pending, options.unsafe_fixes)[1]:
+            result.warnings.append(f"{path}: fixes still changing the file after {MAX_PASSES} passes; stopped")
     return src, analysis
 
 
@@ -198,8 +214,8 @@ def check_file(path: str, language_name: str, options: CheckOptions) -> FileResu
         size = os.stat(path).st_size
         if size > options.max_file_size:
             result.warnings.append(
-                f"{path}: skipped: {size / 1e6:.1f} MB is over the maximum file size "
-                f"({options.max_file_size / 1e6:.1f} MB, --max-file-size)")
+                f"{path}: skipped: {size / 2**20:.1f} MiB is over the maximum file size "
+                f"({options.max_file_size / 2**20:.1f} MiB, --max-file-size)")
             return result
         raw = Path(path).read_bytes()
     except OSError as exc:
@@ -214,8 +230,7 @@ def check_file(path: str, language_name: str, options: CheckOptions) -> FileResu
     except UnicodeDecodeError:
         result.warnings.append(f"{path}: skipped: not valid {encoding.codec}")
         return result
-    pattern = prefilter(options.enabled)
-    if pattern is None or (not pattern.search(src) and _SUPPRESSION_MARK not in src):
+    if not _wanted(src, prefilter(options.enabled)) and _SUPPRESSION_MARK not in src:
         return result
     try:
         src.decode("utf-8")
@@ -225,7 +240,7 @@ def check_file(path: str, language_name: str, options: CheckOptions) -> FileResu
         if options.fix:
             new, analysis = fix_source(src, language, options, path, result)
             if new != src:
-                result.original = raw
+                result.original = src  # what --diff compares: UTF-8 for a UTF-16 file too
                 if options.write:
                     write_atomically(Path(path), raw, encoding.encode(new))
             src = new

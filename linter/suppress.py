@@ -42,16 +42,40 @@ def _codes(raw: bytes | None) -> tuple[str, ...]:
 def file_level_codes(src: bytes) -> tuple[str, ...] | None:
     """Codes silenced for the whole file (empty tuple: all), None without `ignore-file`.
 
-    Read from the bytes, before parsing: a file silenced whole is never parsed."""
-    m = _FILE_DIRECTIVE.search(src)
-    if m is None:
+    Read from the bytes, before parsing: a file silenced whole is never parsed. Only a
+    directive inside a comment counts (a block comment may open lines above it; a string
+    literal that spells one does not count), and several directives add up."""
+    directives = list(_FILE_DIRECTIVE.finditer(src))
+    if not directives:
         return None
-    # Only a directive inside a comment counts.
-    line_start = src.rfind(b"\n", 0, m.start()) + 1
-    before = src[line_start:m.start()]
-    if b"//" not in before and b"/*" not in before:
-        return None
-    return _codes(m.group(1))
+    comments = _comment_spans(src, directives[-1].start())
+    codes: list[str] = []
+    found = False
+    for m in directives:
+        if not any(start <= m.start() < end for start, end in comments):
+            continue
+        found = True
+        if m.group(1) is None:
+            return ()  # a bare `ignore-file` silences everything
+        codes.extend(c for c in _codes(m.group(1)) if c not in codes)
+    return tuple(codes) if found else None
+
+
+# Comments and the literals that can hold comment-like text, in the C family's lexical syntax.
+# A literal ends at its line's end when unterminated, so a stray quote (or a C++14 digit
+# separator) cannot swallow the rest of the file.
+_LEXEME = re.compile(rb"//[^\n]*|/\*.*?(?:\*/|\Z)|\"(?:\\.|[^\"\\\n])*\"?|'(?:\\.|[^'\\\n])*'?", re.S)
+
+
+def _comment_spans(src: bytes, until: int) -> list[tuple[int, int]]:
+    """Byte ranges of the comments that start at or before `until`."""
+    spans: list[tuple[int, int]] = []
+    for m in _LEXEME.finditer(src):
+        if m.start() > until:
+            break
+        if m.group().startswith((b"//", b"/*")):
+            spans.append((m.start(), m.end()))
+    return spans
 
 
 @lru_cache(maxsize=None)

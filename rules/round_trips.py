@@ -11,7 +11,7 @@ from notrig.linter.syntax import text
 
 SAFE, UNSAFE = Applicability.SAFE, Applicability.UNSAFE
 
-_NEEDS_INVERSE = rb"a(?:cos|sin|tan)"
+_NEEDS_INVERSE = (b"acos", b"asin", b"atan")
 _EXACT = "the identity holds wherever the original is finite, and the rewrite has fewer roundings"
 _DOMAIN = "the identity holds on [-1, 1], where the original is finite, and the rewrite is at least as accurate (measured)"
 _ATAN_OVERFLOW = "x*x overflows for |x| > 1.8e19 in float32, where the original gives ±1 or 0"
@@ -143,7 +143,7 @@ class TrigOfAtan2(PatternRule):
     code = "NT103"
     name = "trig-of-atan2"
     summary = "`cos(atan2(y,x))` → `x/hypot(x,y)`, `vec2(cos(a), sin(a))` → `normalize(v)`"
-    needs = rb"atan"
+    needs = (b"atan",)
     rewrites = (
         Rewrite("sin(atan2($y, $x))", ("$y / hypot($x, $y)", "$y / length(vec2($x, $y))"), UNSAFE, _ORIGIN),
         Rewrite("cos(atan2($y, $x))", ("$x / hypot($x, $y)", "$x / length(vec2($x, $y))"), UNSAFE, _ORIGIN),
@@ -169,7 +169,13 @@ class TrigOfAtan2(PatternRule):
                 yield finding
 
     def _vectors(self, ctx: FileContext) -> Iterator[Finding]:
-        for node in ctx.calls(None):  # constructors and unknown functions
+        seen: set[int] = set()
+        for trig in ctx.calls("cos", "sin"):
+            args = trig.parent
+            node = args.parent if args is not None and args.type == "argument_list" else None
+            if node is None or node.type != "call_expression" or node.id in seen:
+                continue
+            seen.add(node.id)
             fn = node.child_by_field_name("function")
             if fn is None or " ".join(text(fn).split()) not in _VEC2_TYPES:
                 continue

@@ -34,7 +34,7 @@ class UnusedSuppression(Rule):
     code = "NT900"
     name = "unused-suppression"
     summary = "a `notrig: ignore` comment that suppresses nothing"
-    needs = rb"notrig:"
+    needs = (b"notrig:",)
 
     def check(self, ctx: FileContext) -> Iterator[Finding]:
         return iter(())  # the engine's suppression pass reports these (linter/suppress.py)
