@@ -147,6 +147,23 @@ def parse_files(files: list[str] | tuple[str, ...]) -> int:
     return total
 
 
+def prefilter_parse(files: tuple[str, ...]) -> int:
+    """Read every file, parse only those notrig's byte prefilter lets through (its default
+    rules): the floor under `notrig check` in one process."""
+    from notrig.linter.runner import _wanted, prefilter
+    from notrig.rules import RULES
+
+    needles = prefilter(frozenset(r.code for r in RULES if r.default_enabled))
+    parsed = 0
+    for path in files:
+        with open(path, "rb") as handle:
+            data = handle.read()
+        if _wanted(data, needles):
+            parse_files([path])
+            parsed += 1
+    return parsed
+
+
 def chunks(files: tuple[str, ...], count: int) -> list[list[str]]:
     # Many more chunks than workers, so one chunk of huge headers does not leave the rest idle.
     size = max(1, len(files) // (count * 16))
@@ -173,6 +190,7 @@ class NotrigFailed(Exception):
 
 
 def run_notrig(command: list[str], roots: tuple[Path, ...], jobs: int) -> None:
+    """The whole command: start-up, discovery, prefilter, parse, every default rule, report."""
     args = [*command, "check", "--exit-zero", "--output-format", "concise", "--jobs", str(jobs), "--no-cache"]
     result = subprocess.run(
         [*args, *map(str, roots)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
@@ -208,17 +226,20 @@ def timed(mode: Mode, action: Callable[[], object]) -> None:
 
 
 def measure(corpus: Corpus, jobs: int, rounds: int) -> list[Mode]:
-    read, parse1, parsen, notrig = Mode("read"), Mode("parse x1"), Mode(f"parse x{jobs}"), Mode(f"notrig --jobs {jobs}")
+    read, parse1, parsen = Mode("read"), Mode("parse x1"), Mode(f"parse x{jobs}")
+    floor, notrig1, notrig = Mode("prefilter+parse x1"), Mode("notrig --jobs 1"), Mode(f"notrig --jobs {jobs}")
     command = notrig_command()
     if command is None:
-        notrig.problem = "not installed"
+        notrig.problem = notrig1.problem = "not installed"
     for number in range(1, rounds + 1):
         print(f"round {number}/{rounds}", file=sys.stderr)
         timed(read, lambda: read_all(corpus.files))
         timed(parse1, lambda: parse_files(corpus.files))
         timed(parsen, lambda: parse_parallel(corpus.files, jobs))
+        timed(floor, lambda: prefilter_parse(corpus.files))
+        timed(notrig1, lambda: run_notrig(command or [], corpus.roots, 1))
         timed(notrig, lambda: run_notrig(command or [], corpus.roots, jobs))
-    return [read, parse1, parsen, notrig]
+    return [read, parse1, parsen, floor, notrig1, notrig]
 
 
 # ---------------------------------------------------------------------------------- report
@@ -242,15 +263,13 @@ def print_report(corpus: Corpus, modes: list[Mode], jobs: int, rounds: int) -> N
         slower = f"{seconds / read_s:.1f}" if read_s else "-"
         print(f"{mode.name:<18} {seconds:9.3f} {files / seconds:10.0f} {megabytes / seconds:9.1f} {slower:>8}")
     by_name = {mode.name: mode.median() for mode in modes}
-    notrig_s = modes[3].median()
     print()
-    if notrig_s is None:
-        print("ratios: none (no notrig figure)")
-        return
-    for label, name in ((f"parse x{jobs}", f"parse x{jobs}"), ("parse x1", "parse x1"), ("read", "read")):
-        base = by_name[name]
-        if base:
-            print(f"notrig / {label:<10} {notrig_s / base:6.2f}")
+    for top, base in ((f"notrig --jobs {jobs}", f"parse x{jobs}"), (f"notrig --jobs {jobs}", "read"),
+                      ("notrig --jobs 1", "parse x1"), ("notrig --jobs 1", "prefilter+parse x1"),
+                      (f"notrig --jobs {jobs}", "notrig --jobs 1")):
+        a, b = by_name.get(top), by_name.get(base)
+        if a and b:
+            print(f"{top} / {base:<20} {a / b:6.2f}")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -325,10 +325,52 @@ class PatternRule(Rule):
                 break
 
 
+_FORWARD_TRIG = frozenset({"sin", "cos", "tan"})
+
+
+def angle_needed_elsewhere(ctx: FileContext, m: Match) -> bool:
+    """Whether a local the match looked through is also used as an angle in its own right.
+
+    `float t = acos(d); ... sin(t)` is a round trip only if every read of `t` is undone the
+    same way: the argument of sin/cos/tan, maybe scaled by a constant (or the initializer of
+    the next local in the chain). A slerp that also needs `sin((1 - u) * t)`, or code that
+    returns, stores or prints `t`, uses the angle: then the trig is legitimate."""
+    from .syntax import number_value, strip_parens
+
+    chain_values = [(s.value.start_byte, s.value.end_byte) for s in m.through]
+    for seen in m.through:
+        for read in seen.variable.reads:
+            if any(a <= read.start_byte < b for a, b in chain_values):
+                continue
+            node = read
+            parent = node.parent
+            while parent is not None and parent.type == "parenthesized_expression":
+                node, parent = parent, parent.parent
+            if parent is not None and parent.type == "binary_expression" and \
+                    parent.child_by_field_name("operator") is not None and \
+                    parent.child_by_field_name("operator").type in ("*", "/"):
+                other = [c for c in (parent.child_by_field_name("left"), parent.child_by_field_name("right"))
+                         if c is not None and c.id != node.id]
+                if other and number_value(strip_parens(other[0])) is not None:
+                    node, parent = parent, parent.parent
+                    while parent is not None and parent.type == "parenthesized_expression":
+                        node, parent = parent, parent.parent
+            call = parent.parent if parent is not None and parent.type == "argument_list" else None
+            if call is None or call.type != "call_expression" or callee(call, ctx.dialect).name not in _FORWARD_TRIG:
+                return True
+    return False
+
+
 def rewrite_finding(rule: Rule, ctx: FileContext, m: Match, rewrite: Rewrite) -> Finding | None:
-    """The finding for a matched rewrite, with its fix (or why it has none)."""
+    """The finding for a matched rewrite, with its fix (or why it has none).
+
+    None when the rewrite does not apply: the dialect cannot write it, or the angle the match
+    went through is needed for more than this round trip."""
     from .patterns import Template, Unavailable, render_first
     from .syntax import is_pure, text
+
+    if m.through and angle_needed_elsewhere(ctx, m):
+        return None
 
     code = " ".join(text(m.node).split())
     constants = ctx.constant_style(m)

@@ -296,8 +296,16 @@ def test_dead_declaration_is_removed_with_its_last_read() -> None:
 
 
 def test_declaration_read_elsewhere_stays() -> None:
-    src = "float f(float c) {\n    float a = acosf(c);\n    return sinf(a) + a;\n}\n"
-    assert fixed(_SinAcos(), "c", src) == "float f(float c) {\n    float a = acosf(c);\n    return sqrtf((1 - c) * (1 + c)) + a;\n}\n"
+    src = "float f(float c) {\n    float a = acosf(c);\n    return sinf(a) + tanf(a / 2);\n}\n"
+    assert fixed(_SinAcos(), "c", src) == \
+        "float f(float c) {\n    float a = acosf(c);\n    return sqrtf((1 - c) * (1 + c)) + tanf(a / 2);\n}\n"
+
+
+@pytest.mark.parametrize("use", ["a", "sinf((1 - u) * a)", "g(a)", "a * u"])
+def test_angle_used_as_an_angle_is_legitimate(use: str) -> None:
+    # The angle is an output or feeds more than a round trip (a slerp): no finding.
+    src = f"float f(float c, float u) {{\n    float a = acosf(c);\n    return sinf(a) + {use};\n}}\n"
+    assert list(_SinAcos().check(context("c", src))) == []
 
 
 def test_two_reads_rewritten_in_one_pass_free_the_declaration() -> None:
