@@ -120,8 +120,8 @@ def rule_command(args: argparse.Namespace, out: TextIO) -> int:
     for i, r in enumerate(rules):
         if i:
             out.write("\n")
-        heading = "#" if args.output_format == "markdown" else "#"
-        out.write(f"{heading} {r.name} ({r.code})\n\n")
+        title = f"{r.code} {r.name}" if args.output_format == "markdown" else f"{r.name} ({r.code})"
+        out.write(f"# {title}\n\n")
         if not r.default_enabled:
             out.write("Off by default: enable it with `--extend-select " + r.code + "`.\n\n")
         out.write(r.doc() + "\n")
@@ -191,7 +191,11 @@ def check_command(args: argparse.Namespace) -> int:
             return EXIT_ERROR
         return EXIT_FINDINGS if changed and not args.exit_zero else EXIT_CLEAN
 
-    if args.statistics:
+    if not tasks and not errors and not args.quiet:
+        print("notrig: warning: no C, C++, CUDA, GLSL or HLSL files found under the given paths", file=sys.stderr)
+    if args.statistics and args.output_format == "json":
+        _print_statistics_json(results, out)
+    elif args.statistics:
         _print_statistics(results, out, unsafe_any)
     elif args.output_format == "json":
         from .report import json as json_report
@@ -210,7 +214,7 @@ def check_command(args: argparse.Namespace) -> int:
         _print_fixes(results, out)
     remaining = sum(len(r.findings) for r in results)
     # After the statistics table too, as ruff does (an empty table prints nothing at all).
-    summary = remaining > 0 if args.statistics else args.output_format != "json"
+    summary = (remaining > 0 if args.statistics else True) and args.output_format != "json"
     if summary and not args.quiet:
         _print_summary(results, out, unsafe_any, args.fix)
     if errors:
@@ -243,7 +247,7 @@ def _print_statistics(results: list[FileResult], out: TextIO, unsafe: bool) -> N
         for f in r.findings:
             counts[f.code] += 1
             names[f.code] = f.name
-            ok = f.fix is not None and bool(f.fix.edits) and f.fix.applicability.applies(unsafe)
+            ok = f.fix is not None and bool(f.fix.edits) and f.fix.applicability.applies(r.unsafe_fixes)
             fixable[f.code] = fixable.get(f.code, False) or ok
     width = max((len(str(n)) for n in counts.values()), default=1)
     any_fixable = any(fixable.values())  # as ruff: no marker column when nothing is fixable
@@ -252,10 +256,22 @@ def _print_statistics(results: list[FileResult], out: TextIO, unsafe: bool) -> N
         out.write(f"{n:>{width}}\t{code}\t{mark}{names[code]}\n")
 
 
+def _print_statistics_json(results: list[FileResult], out: TextIO) -> None:
+    """ruff's JSON statistics: code, name, count, fixable, sorted by count."""
+    rows: dict[str, dict[str, object]] = {}
+    for r in results:
+        for f in r.findings:
+            row = rows.setdefault(f.code, {"code": f.code, "name": f.name, "count": 0, "fixable": False})
+            row["count"] = int(row["count"]) + 1  # type: ignore[call-overload]
+            if f.fix is not None and f.fix.edits and f.fix.applicability.applies(r.unsafe_fixes):
+                row["fixable"] = True
+    json.dump(sorted(rows.values(), key=lambda x: (-int(x["count"]), str(x["code"]))), out, indent=2)  # type: ignore[call-overload]
+    out.write("\n")
+
+
 def _print_fixes(results: list[FileResult], out: TextIO) -> None:
     fixed = [r for r in results if r.fixed]
     if not fixed:
-        out.write("No errors fixed.\n")
         return
     total = sum(sum(r.fixed.values()) for r in fixed)
     out.write(f"Fixed {total} error{'s' if total != 1 else ''}:\n")

@@ -15,11 +15,12 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
+from functools import cached_property
 
-from tree_sitter import Node
+from tree_sitter import Language, Node
 
 from .languages import Dialect
-from .syntax import METHODS, PURE, callee, iter_descendants, strip_parens, text
+from .syntax import METHODS, PURE, callee, iter_descendants, nodes_of_types, strip_parens, text
 
 _SCOPE_TYPES = frozenset(
     {
@@ -150,9 +151,10 @@ def _param_writes(param: Node, references: bool) -> bool:
 class FileFacts:
     """What the file as a whole says: its globals and which calls write their arguments."""
 
-    def __init__(self, root: Node, dialect: Dialect) -> None:
+    def __init__(self, root: Node, dialect: Dialect, language: Language) -> None:
         self.root = root
         self.dialect = dialect
+        self.language = language  # the tree-sitter language, for queries
         self._functions: dict[int, FunctionFacts] = {}
         self.globals: dict[str, Variable] = {}
         self.writing_params: dict[str, set[int]] = {}
@@ -202,10 +204,21 @@ class FileFacts:
             self.writing_params.setdefault(text(name_node).split("::")[-1], set()).update(positions)
 
     def function_of(self, node: Node) -> Node | None:
-        parent = node.parent
-        while parent is not None and parent.type not in _FUNCTION_TYPES:
-            parent = parent.parent
-        return parent
+        """The innermost function or lambda holding `node`, found by byte range: walking
+        `.parent` costs the depth at each step in tree-sitter, quadratic in deep nesting."""
+        best: Node | None = None
+        for fn in self._function_nodes:
+            if fn.start_byte > node.start_byte:
+                break
+            if node.end_byte <= fn.end_byte and node.id != fn.id:
+                best = fn  # later starts are nested deeper
+        return best
+
+    @cached_property
+    def _function_nodes(self) -> list[Node]:
+        found = nodes_of_types(self.language, self.root, _FUNCTION_TYPES)
+        found.sort(key=lambda n: (n.start_byte, -n.end_byte))
+        return found
 
     def facts(self, function: Node) -> FunctionFacts:
         facts = self._functions.get(function.id)

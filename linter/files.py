@@ -272,6 +272,16 @@ class _Discovery:
                 source = self._file(directory, entry)
                 if source is not None:
                     yield source
+            elif kind == "broken":
+                # A dangling link or a link loop that looks like a source file: say so.
+                language = self._language(entry.name, directory.settings)
+                if language is not None and not self._pruned(directory, entry.name, is_dir=False):
+                    try:
+                        os.stat(entry.path)
+                        message = "Not a regular file"
+                    except OSError as error:
+                        message = _reason(error)
+                    yield DiscoveryError(Path(directory.child_shown(entry.name)), message)
 
     def _file(self, directory: _Directory, entry: os.DirEntry[str]) -> SourceFile | None:
         language = self._language(entry.name, directory.settings)
@@ -398,15 +408,20 @@ def _parts_below(base: str, path: str) -> list[str] | None:
 
 
 def _kind(entry: os.DirEntry[str]) -> str | None:
-    """What a walk does with an entry: enter a "dir", check a "file" (or a link to one), or
-    skip it (None)."""
+    """What a walk does with an entry: enter a "dir", check a "file" (or a link to one),
+    report a "broken" link, or skip it (None)."""
     try:
         if entry.is_dir(follow_symlinks=False):
             return "dir"  # a symlinked directory is never entered: no loops, no escapes
         if entry.is_file():
             return "file"
     except OSError:
-        pass  # a link loop or a vanished entry: nothing to check, and not worth a message
+        pass  # a link loop raises here on some systems; decided below
+    try:
+        if entry.is_symlink() and not os.path.exists(entry.path):
+            return "broken"  # dangling, or a loop: reported when it names a source file
+    except OSError:
+        pass  # vanished while we looked: nothing to check
     return None
 
 

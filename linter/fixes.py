@@ -67,6 +67,21 @@ class Fix:
     dead: tuple[DeadDeclaration, ...] = ()
     reason: str = ""  # why the level is what it is, one sentence
 
+    def own_edits(self) -> tuple[Edit, ...]:
+        """The edits this fix makes when applied alone: its own, and the removal of each
+        declaration it leaves unread (those whose every read its edits rewrite)."""
+        edits = list(self.edits)
+        changed = True
+        pending = list(self.dead)
+        while changed:
+            changed = False
+            for dead in list(pending):
+                if all(any(e.start <= a and b <= e.end and e.start < e.end for e in edits) for a, b in dead.reads):
+                    edits.append(dead.removal)
+                    pending.remove(dead)
+                    changed = True
+        return tuple(sorted(edits))
+
 
 def declaration_removal(var: Variable, src: bytes, dialect: Dialect) -> DeadDeclaration | None:
     """The edit that deletes a local's declaration, if that cannot change what the code does."""

@@ -100,8 +100,12 @@ class Match:
 
     @property
     def spelling(self) -> Spelling:
-        """The spelling of the outermost matched call: the one whose result type the code uses."""
-        return self.calls[0][1].spelling if self.calls else Spelling()
+        """The spelling of the outermost matched function call (not a constructor): the one
+        whose result type the code uses."""
+        for _, info in self.calls:
+            if info.name is not None:
+                return info.spelling
+        return Spelling()
 
 
 def same_expression(a: Node, b: Node) -> bool:

@@ -55,6 +55,9 @@ class Rule:
     # The rule can only fire in a file whose bytes contain one of these (checked before
     # parsing, with `in`: a substring scan runs at memory speed, a regex does not).
     needs: ClassVar[tuple[bytes, ...]] = (b"",)
+    # The rewrite is exactly what the code approximates (NT101: `x`): report it even through
+    # a local whose angle is also used for something else.
+    exact: ClassVar[bool] = False
 
     def check(self, ctx: "FileContext") -> Iterable[Finding]:
         raise NotImplementedError
@@ -132,7 +135,7 @@ class FileContext:
 
     @cached_property
     def facts(self) -> FileFacts:
-        return FileFacts(self.root, self.dialect)
+        return FileFacts(self.root, self.dialect, self.tree.language)
 
     @cached_property
     def matcher(self) -> Matcher:
@@ -326,6 +329,13 @@ class PatternRule(Rule):
 
 
 _FORWARD_TRIG = frozenset({"sin", "cos", "tan"})
+_SNIPPET = 80
+
+
+def _snippet(code: str) -> str:
+    """Code for a message: one line, and long expressions shortened (ruff does the same)."""
+    code = " ".join(code.split())
+    return code if len(code) <= _SNIPPET else code[: _SNIPPET - 1] + "…"
 
 
 def angle_needed_elsewhere(ctx: FileContext, m: Match) -> bool:
@@ -369,16 +379,17 @@ def rewrite_finding(rule: Rule, ctx: FileContext, m: Match, rewrite: Rewrite) ->
     from .patterns import Template, Unavailable, render_first
     from .syntax import is_pure, text
 
-    if m.through and angle_needed_elsewhere(ctx, m):
+    if m.through and not rule.exact and angle_needed_elsewhere(ctx, m):
         return None
 
-    code = " ".join(text(m.node).split())
+    code = _snippet(text(m.node))
     constants = ctx.constant_style(m)
     try:
         template, content = render_first(tuple(Template(t) for t in rewrite.templates), m, ctx.dialect, constants)
     except Unavailable:
         return None
-    message = rule.message(code, template.render(m, ctx.dialect, bare=True, constants=constants))  # type: ignore[attr-defined]
+    bare = _snippet(template.render(m, ctx.dialect, bare=True, constants=constants))
+    message = rule.message(code, bare)  # type: ignore[attr-defined]
     repeated = {name for name in m.bindings if template.source.count("$" + name) > 1}
     impure = [name for name in repeated if not is_pure(m.bindings[name], ctx.dialect)]
     if impure:

@@ -48,6 +48,7 @@ class FileResult:
     original: bytes | None = None  # `source` before the fixes (same encoding), set when they changed it
     warnings: list[str] = field(default_factory=list)
     error: str | None = None  # the file could not be read or written
+    unsafe_fixes: bool = False  # whether unsafe fixes were on for this file (its config may say)
 
 
 @dataclass(frozen=True)
@@ -208,7 +209,7 @@ def _without_breaking_fixes(src: bytes, taken: list[Fix], by_fix: dict[int, Find
 
 def check_file(path: str, language_name: str, options: CheckOptions) -> FileResult:
     """Read, check and (with options.fix) fix one file. Never raises for a bad file."""
-    result = FileResult(path)
+    result = FileResult(path, unsafe_fixes=options.unsafe_fixes)
     language = LANGUAGES[language_name]
     try:
         size = os.stat(path).st_size

@@ -19,8 +19,9 @@ from .fixes import Applicability, Edit, Fix
 from .languages import Language
 from .rule import Finding, LineIndex
 
-DIRECTIVE = re.compile(rb"notrig:\s*(ignore-file|ignore)\b(?:\[([^\]\n]*)\])?")
-_FILE_DIRECTIVE = re.compile(rb"notrig:\s*ignore-file\b(?:\[([^\]\n]*)\])?")
+# `(?![\w-])`, not `\b`: `ignore-files` or `ignore-me` is no directive (nor a bare `ignore`).
+DIRECTIVE = re.compile(rb"notrig:\s*(ignore-file|ignore)(?![\w-])(?:\[([^\]\n]*)\])?")
+_FILE_DIRECTIVE = re.compile(rb"notrig:\s*ignore-file(?![\w-])(?:\[([^\]\n]*)\])?")
 
 
 @dataclass
@@ -62,9 +63,10 @@ def file_level_codes(src: bytes) -> tuple[str, ...] | None:
 
 
 # Comments and the literals that can hold comment-like text, in the C family's lexical syntax.
-# A literal ends at its line's end when unterminated, so a stray quote (or a C++14 digit
-# separator) cannot swallow the rest of the file.
-_LEXEME = re.compile(rb"//[^\n]*|/\*.*?(?:\*/|\Z)|\"(?:\\.|[^\"\\\n])*\"?|'(?:\\.|[^'\\\n])*'?", re.S)
+# A string ends at its line's end when unterminated, so a stray quote cannot swallow the rest
+# of the file; a character literal is short and closed, or it is no literal (a C++14 digit
+# separator, `1'000`).
+_LEXEME = re.compile(rb"//[^\n]*|/\*.*?(?:\*/|\Z)|\"(?:\\.|[^\"\\\n])*\"?|'(?:\\.|[^'\\\n]){1,10}'", re.S)
 
 
 def _comment_spans(src: bytes, until: int) -> list[tuple[int, int]]:
@@ -160,15 +162,27 @@ def unused(suppressions: list[Suppression], enabled: frozenset[str], src: bytes,
 def _remove_directive(s: Suppression, src: bytes) -> Edit:
     comment = s.comment
     raw = comment.text or b""
-    inner = raw[2:-2] if raw.startswith(b"/*") else raw[2:]
+    block = raw.startswith(b"/*")
+    # A line comment's node can end with the `\r` of a CRLF line ending: that is not ours to take.
+    comment_end = comment.end_byte - (1 if not block and raw.endswith(b"\r") else 0)
+    body_end = comment_end - (2 if block and raw.endswith(b"*/") else 0)
+    inner = src[comment.start_byte + 2:body_end]
     rest = inner.replace(src[s.start:s.end], b"", 1).strip()
     if rest:
         # The comment says more than the directive: remove only the directive.
-        end = s.end
-        while end < comment.end_byte and src[end:end + 1] in (b" ", b"\t"):
-            end += 1
-        return Edit(s.start, end, "")
-    start, end = comment.start_byte, comment.end_byte
+        start, end = s.start, s.end
+        if src[end:body_end].strip():
+            while end < body_end and src[end:end + 1] in (b" ", b"\t"):
+                end += 1
+        else:
+            # The directive ends the comment: the blanks before it go too (`// why; notrig: ...`),
+            # while a block comment keeps the space before its `*/`.
+            while start > comment.start_byte + 2 and src[start - 1:start] in (b" ", b"\t"):
+                start -= 1
+            if not block:
+                end = body_end
+        return Edit(start, end, "")
+    start, end = comment.start_byte, comment_end
     line_start = src.rfind(b"\n", 0, start) + 1
     line_end = src.find(b"\n", end)
     line_end = len(src) if line_end < 0 else line_end

@@ -15,7 +15,9 @@ import re
 from dataclasses import dataclass
 from typing import Iterator
 
-from tree_sitter import Node
+from functools import lru_cache
+
+from tree_sitter import Language, Node, Query, QueryCursor
 
 from .languages import Dialect, Spelling
 
@@ -311,6 +313,23 @@ def iter_descendants(node: Node) -> Iterator[Node]:
         while not cursor.goto_next_sibling():
             if not cursor.goto_parent():
                 return
+
+
+def nodes_of_types(tree_language: "Language", root: Node, types: frozenset[str]) -> list[Node]:
+    """The nodes of the given types in `root`, found by a tree-sitter query (in C, fast)."""
+    query = _types_query(tree_language, types)
+    if query is None:
+        return []
+    captures = QueryCursor(query).captures(root)
+    return [n for nodes in captures.values() for n in nodes]
+
+
+@lru_cache(maxsize=None)
+def _types_query(tree_language: "Language", types: frozenset[str]) -> "Query | None":
+    known = sorted(t for t in types if tree_language.id_for_node_kind(t, True) is not None)
+    if not known:
+        return None
+    return Query(tree_language, " ".join(f"({t}) @n" for t in known))
 
 
 def is_pure(node: Node, dialect: Dialect) -> bool:

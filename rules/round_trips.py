@@ -15,6 +15,8 @@ _NEEDS_INVERSE = (b"acos", b"asin", b"atan")
 _EXACT = "the identity holds wherever the original is finite, and the rewrite has fewer roundings"
 _DOMAIN = "the identity holds on [-1, 1], where the original is finite, and the rewrite is at least as accurate (measured)"
 _ATAN_OVERFLOW = "x*x overflows for |x| > 1.8e19 in float32, where the original gives ±1 or 0"
+_POLE = ("at the pole (x = 0 for acos, x = ±1 for asin) the original is a huge finite number "
+         "(tan of π/2 rounded), the rewrite ±inf")
 
 
 class TrigInverseIdentity(PatternRule):
@@ -44,6 +46,9 @@ class TrigInverseIdentity(PatternRule):
 
     code = "NT101"
     name = "trig-inverse-identity"
+    # `x` is exactly what the round trip approximates: worth reporting even where the angle
+    # is also used for something else.
+    exact = True
     summary = "`cos(acos(x))`, `sin(asin(x))`, `tan(atan(x))` → `x`"
     needs = _NEEDS_INVERSE
     rewrites = (
@@ -63,8 +68,9 @@ class TrigInverseCofunction(PatternRule):
 
     ## Why is this bad?
     Each is an algebraic function of `x`: `sin(acos(x)) = sqrt(1 - x²)`. The angle in
-    between costs two transcendental calls (about 21× slower at g++ -O2) and loses accuracy
-    near |x| = 1. The rewrite uses `sqrt((1 - x) * (1 + x))`, never `sqrt(1 - x*x)`, which
+    between costs two transcendental calls (about 21× slower at g++ -O2 for the acos/asin
+    forms, 7.5× for the atan forms, 1.6× with -ffast-math, which rewrites those itself) and
+    loses accuracy near |x| = 1. The rewrite uses `sqrt((1 - x) * (1 + x))`, never `sqrt(1 - x*x)`, which
     loses up to 512 ulp (float32) near ±1 by cancellation.
 
     ## Example
@@ -81,9 +87,10 @@ class TrigInverseCofunction(PatternRule):
     C and C++ have no `inversesqrt`: they get `1 / sqrt(1 + m * m)`; HLSL gets `rsqrt`.
 
     ## Fix safety
-    Safe for the acos/asin forms: equal on [-1, 1] and at least as accurate. Unsafe for the
-    atan forms: `x*x` overflows for |x| > 1.8e19 in float32, giving 0 where the original
-    gives ±1.
+    Safe for `sin(acos(x))` and `cos(asin(x))`: equal on [-1, 1] and at least as accurate.
+    Unsafe for `tan(acos(x))` and `tan(asin(x))`: at the pole (x = 0, x = ±1) the original is
+    a huge finite number, since π/2 rounds, and the rewrite is ±inf. Unsafe for the atan
+    forms: `x*x` overflows for |x| > 1.8e19 in float32, giving 0 where the original gives ±1.
     """
 
     code = "NT102"
@@ -93,8 +100,8 @@ class TrigInverseCofunction(PatternRule):
     rewrites = (
         Rewrite("sin(acos($x))", ("sqrt((1 - $x) * (1 + $x))",), SAFE, _DOMAIN),
         Rewrite("cos(asin($x))", ("sqrt((1 - $x) * (1 + $x))",), SAFE, _DOMAIN),
-        Rewrite("tan(acos($x))", ("sqrt((1 - $x) * (1 + $x)) / $x",), SAFE, _DOMAIN),
-        Rewrite("tan(asin($x))", ("$x / sqrt((1 - $x) * (1 + $x))",), SAFE, _DOMAIN),
+        Rewrite("tan(acos($x))", ("sqrt((1 - $x) * (1 + $x)) / $x",), UNSAFE, _POLE),
+        Rewrite("tan(asin($x))", ("$x / sqrt((1 - $x) * (1 + $x))",), UNSAFE, _POLE),
         Rewrite("sin(atan($x))", ("$x * inversesqrt(1 + $x * $x)", "$x / sqrt(1 + $x * $x)"), UNSAFE, _ATAN_OVERFLOW),
         Rewrite("cos(atan($x))", ("inversesqrt(1 + $x * $x)", "1 / sqrt(1 + $x * $x)"), UNSAFE, _ATAN_OVERFLOW),
     )
@@ -126,12 +133,12 @@ class TrigOfAtan2(PatternRule):
     ## Example
     ```cpp
     float a = std::atan2(d.y, d.x);
-    Vec2 dir(std::cos(a), std::sin(a));
+    Vec2 dir = Vec2(std::cos(a), std::sin(a));
     ```
 
     ## Use instead
     ```cpp
-    Vec2 dir(d.x / std::hypot(d.x, d.y), d.y / std::hypot(d.x, d.y));
+    Vec2 dir = Vec2(d.x / std::hypot(d.x, d.y), d.y / std::hypot(d.x, d.y));
     ```
     Shaders get `normalize(vec2(x, y))` and `y / length(vec2(x, y))`.
 
@@ -211,8 +218,11 @@ class TrigMultipleOfInverse(PatternRule):
 
     ## Fix safety
     Safe for the acos and asin forms: equal on [-1, 1] and measured at least as accurate (the
-    half angles also return numbers where the original is NaN). Unsafe for the atan forms:
-    `x*x` overflows for |x| > 1.8e19 in float32.
+    half angles also return numbers where the original is NaN). The catalog's
+    `sqrt(0.5 - 0.5*c)` is written `sqrt((1 - c) / 2)`: the same value, without a `0.5` that
+    would turn float code into double in C. Unsafe for the atan forms: `x*x` overflows for
+    |x| > 1.8e19 in float32 (`cos(2*atan(x))` becomes inf/inf = NaN), and `tan(2*atan(x))`
+    has a pole at x = ±1 where the original is finite.
     """
 
     code = "NT104"
@@ -230,8 +240,10 @@ class TrigMultipleOfInverse(PatternRule):
         Rewrite("cos(2 * asin($x))", ("1 - 2 * $x * $x",), SAFE, _DOMAIN),
         Rewrite("sin(2 * asin($x))", (f"2 * $x * {_sqrt_1mx2}",), SAFE, _DOMAIN),
         Rewrite("sin(2 * atan($x))", ("2 * $x / (1 + $x * $x)",), UNSAFE, _ATAN_OVERFLOW),
-        Rewrite("cos(2 * atan($x))", ("(1 - $x) * (1 + $x) / (1 + $x * $x)",), UNSAFE, _ATAN_OVERFLOW),
-        Rewrite("tan(2 * atan($x))", ("2 * $x / ((1 - $x) * (1 + $x))",), UNSAFE, _ATAN_OVERFLOW),
+        Rewrite("cos(2 * atan($x))", ("(1 - $x) * (1 + $x) / (1 + $x * $x)",), UNSAFE,
+                "for |x| > 1.8e19 in float32 x*x overflows and the rewrite is inf/inf = NaN where the original gives -1"),
+        Rewrite("tan(2 * atan($x))", ("2 * $x / ((1 - $x) * (1 + $x))",), UNSAFE,
+                "at x = ±1 the original is a huge finite number, the rewrite ±inf; x*x overflows for |x| > 1.8e19 in float32"),
     )
 
     def message(self, code: str, replacement: str) -> str:

@@ -44,6 +44,7 @@ def load_gen_docs() -> ModuleType:
     spec = importlib.util.spec_from_loader("gen_docs", loader)
     assert spec is not None
     module = importlib.util.module_from_spec(spec)
+    sys.modules["gen_docs"] = module  # dataclasses look their module up while the file runs
     loader.exec_module(module)
     return module
 

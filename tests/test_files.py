@@ -321,10 +321,11 @@ def test_symlink_loop_and_broken_link(tmp_path: Path) -> None:
     tree(tmp_path, "a.c")
     (tmp_path / "loop.c").symlink_to(tmp_path / "loop.c")
     (tmp_path / "broken.c").symlink_to(tmp_path / "nowhere.c")
-    # Inside a walk they are skipped silently ...
-    assert run() == [r for r in run() if isinstance(r, SourceFile)]
-    assert found() == ["a.c"]
-    # ... named explicitly they are errors.
+    # Inside a walk they are reported (they look like sources), and the walk goes on ...
+    assert sorted(errors()) == [("broken.c", "No such file or directory"),
+                                ("loop.c", "Too many levels of symbolic links")]
+    assert [str(r.path) for r in run() if isinstance(r, SourceFile)] == ["a.c"]
+    # ... and named explicitly they are errors too.
     assert errors("loop.c", "broken.c") == [
         ("loop.c", "Too many levels of symbolic links"),
         ("broken.c", "No such file or directory"),

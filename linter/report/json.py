@@ -20,7 +20,7 @@ def finding_dict(result: FileResult, f: Finding, lines: LineIndex) -> dict[str, 
     fix = None
     if f.fix is not None:
         edits = []
-        for e in f.fix.edits:
+        for e in f.fix.own_edits():
             a, b = lines.location(e.start), lines.location(e.end)
             edits.append({"content": e.content, "location": {"row": a.row, "column": a.column},
                           "end_location": {"row": b.row, "column": b.column}})

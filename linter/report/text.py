@@ -18,7 +18,7 @@ def concise(results: Iterable[FileResult], out: TextIO, unsafe_fixes: bool) -> N
     for result in results:
         for f in result.findings:
             out.write(f"{result.path}:{f.location.row}:{f.location.column}: {f.code} "
-                      f"{_marker(f, unsafe_fixes)}{f.message}\n")
+                      f"{_marker(f, result.unsafe_fixes)}{f.message}\n")
 
 
 def full(results: Iterable[FileResult], out: TextIO, unsafe_fixes: bool) -> None:
@@ -28,11 +28,13 @@ def full(results: Iterable[FileResult], out: TextIO, unsafe_fixes: bool) -> None
         lines = LineIndex(result.source)
         for f in result.findings:
             out.write(f"{result.path}:{f.location.row}:{f.location.column}: {f.code} "
-                      f"{_marker(f, unsafe_fixes)}{f.message}\n")
+                      f"{_marker(f, result.unsafe_fixes)}{f.message}\n")
             row = f.location.row
             gutter = " " * len(str(row))
-            line = lines.line(row).decode("utf-8", "replace").expandtabs(4)
             raw_line = lines.line(row).decode("utf-8", "replace")
+            if row == 1:  # columns do not count a BOM (LineIndex skips it); nor should the display
+                raw_line = raw_line.removeprefix("\ufeff")
+            line = raw_line.expandtabs(4)
             # Caret under the reported columns (tabs expanded the same way as the line).
             start = len(raw_line[: f.location.column - 1].expandtabs(4))
             end_col = f.end_location.column if f.end_location.row == row else len(raw_line) + 1
