@@ -20,7 +20,7 @@ from functools import cached_property
 from tree_sitter import Language, Node
 
 from .languages import Dialect
-from .syntax import METHODS, PURE, callee, iter_descendants, nodes_of_types, strip_parens, text
+from .syntax import METHODS, PURE, callee, is_pure, iter_descendants, nodes_of_types, strip_parens, text
 
 _SCOPE_TYPES = frozenset(
     {
@@ -391,6 +391,10 @@ class FunctionFacts:
             return None
         if var.kind != "local" or var.value is None or var.written or var.is_static:
             return None
+        if not is_pure(var.value, self.file.dialect):
+            # `float a = acos(rand01()); ... cos(a)`: writing the initializer at the use would
+            # call the function a second time (another random number, another side effect).
+            return None
         if var.value.start_byte <= ident.start_byte < var.value.end_byte:
             return None
         if not self._same_meaning(var.value, ident):
@@ -445,8 +449,6 @@ class FunctionFacts:
 
     def invariant_in(self, expr: Node, region: Node) -> bool:
         """Whether `expr` reads nothing that `region` writes and calls nothing impure."""
-        from .syntax import is_pure
-
         if not is_pure(expr, self.file.dialect):
             return False
         for sub in iter_descendants(expr):

@@ -301,6 +301,12 @@ def spell(name: str, like: Spelling, dialect: Dialect) -> str | None:
 # --- purity -----------------------------------------------------------------------------------
 
 _IMPURE_TYPES = frozenset({"assignment_expression", "update_expression", "comma_expression"})
+# Value types whose constructors compute nothing but their components (`glm::vec3(x, y, z)`,
+# `float2(a, b)`, `Eigen::Vector3f(...)`, CUDA's `make_float3`).
+VALUE_TYPE = re.compile(
+    r"^(?:\w+::)*(?:[bdiu]?(?:vec|mat)\d(?:x\d)?|[df]?quat|(?:float|double|half|int|uint|bool|min16float)\d(?:x\d)?"
+    r"|make_(?:float|double|int|uint)\d|Vec(?:tor)?\d[fdi]?|Vector\d[fdi]?|Matrix\d[fdi]?|Quaternion[fd]?"
+    r"|FVector(?:2D|4)?|FQuat|btVector3|btQuaternion)$")
 
 
 def iter_descendants(node: Node) -> Iterator[Node]:
@@ -339,7 +345,9 @@ def is_pure(node: Node, dialect: Dialect) -> bool:
             return False
         if sub.type == "call_expression":
             info = callee(sub, dialect)
-            if not info.constructor and (info.name is None or info.name not in PURE):
+            if info.constructor or VALUE_TYPE.match(info.raw):
+                continue
+            if info.name is None or info.name not in PURE:
                 return False
     return True
 

@@ -136,6 +136,7 @@ def test_stable_locals_are_seen_through(language: str, body: str, prelude: str) 
         ("c", "float a = acosf(c);\nc = 0.5f;\nuse(a);", ""),  # what it read changed
         ("c", "float a = acosf(c);\n{ float c = 2.0f;\nuse(a); }", ""),  # `c` means another variable
         ("c", "static float a = acosf(c);\nuse(a);", ""),
+        ("c", "float a = acosf(next_random());\nuse(a);", ""),  # would call it a second time
         ("cpp", "float a = acosf(c);\ng(a);\nuse(a);", "void g(float& r);"),
         ("cpp", "float a = acosf(c);\nunknown(a);\nuse(a);", ""),  # may bind a non-const reference
         ("cpp", "float a = acosf(c);\nfloat& r = a;\nuse(a);", ""),
@@ -151,9 +152,9 @@ def test_written_locals_are_not_seen_through(language: str, body: str, prelude: 
 
 
 def test_method_receiver_counts_as_written_in_cpp() -> None:
-    body = "Vec v = Vec(c, c);\nv.normalize();\nuse(v);"
+    body = "Vec3 v = Vec3(c, c, c);\nv.normalize();\nuse(v);"
     assert not _seen("cpp", body)
-    assert _seen("cpp", "Vec v = Vec(c, c);\nfloat n = v.dot(v);\nuse(v);")
+    assert _seen("cpp", "Vec3 v = Vec3(c, c, c);\nfloat n = v.dot(v);\nuse(v);")
 
 
 def test_unknown_cpp_call_may_write_through_a_reference() -> None:
