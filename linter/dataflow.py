@@ -14,6 +14,8 @@ Facts are computed lazily, per function, the first time a rule asks.
 from __future__ import annotations
 
 import re
+from bisect import bisect_right
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -29,6 +31,7 @@ _SCOPE_TYPES = frozenset(
         "function_definition", "do_statement",
     }
 )
+_FACTS_CACHE = 256  # functions whose facts are kept at once
 _FUNCTION_TYPES = frozenset({"function_definition", "lambda_expression"})
 _LOOP_TYPES = frozenset({"for_statement", "while_statement", "do_statement", "for_range_loop"})
 _CONST_METHODS = frozenset(METHODS) | {
@@ -155,7 +158,9 @@ class FileFacts:
         self.root = root
         self.dialect = dialect
         self.language = language  # the tree-sitter language, for queries
-        self._functions: dict[int, FunctionFacts] = {}
+        # Rules walk the file in order, so recent functions are the ones asked about again;
+        # keeping every function's facts would hold the whole file's nodes in memory.
+        self._functions: OrderedDict[int, FunctionFacts] = OrderedDict()
         self.globals: dict[str, Variable] = {}
         self.writing_params: dict[str, set[int]] = {}
         self._scan_file()
@@ -206,25 +211,44 @@ class FileFacts:
     def function_of(self, node: Node) -> Node | None:
         """The innermost function or lambda holding `node`, found by byte range: walking
         `.parent` costs the depth at each step in tree-sitter, quadratic in deep nesting."""
-        best: Node | None = None
-        for fn in self._function_nodes:
+        outer, nested = self._function_index
+        i = bisect_right(outer[0], node.start_byte) - 1
+        if i < 0 or node.end_byte > outer[1][i].end_byte:
+            return None
+        best: Node = outer[1][i]
+        for fn in nested[i]:  # sorted by start: a later one that holds the node is deeper
             if fn.start_byte > node.start_byte:
                 break
-            if node.end_byte <= fn.end_byte and node.id != fn.id:
-                best = fn  # later starts are nested deeper
-        return best
+            if node.end_byte <= fn.end_byte and fn.id != node.id:
+                best = fn
+        return best if best.id != node.id else None
 
     @cached_property
-    def _function_nodes(self) -> list[Node]:
+    def _function_index(self) -> tuple[tuple[list[int], list[Node]], list[list[Node]]]:
+        """Outermost functions (disjoint, by start) and, for each, the functions inside it."""
         found = nodes_of_types(self.language, self.root, _FUNCTION_TYPES)
         found.sort(key=lambda n: (n.start_byte, -n.end_byte))
-        return found
+        starts: list[int] = []
+        outers: list[Node] = []
+        nested: list[list[Node]] = []
+        for fn in found:
+            if outers and fn.end_byte <= outers[-1].end_byte:
+                nested[-1].append(fn)
+            else:
+                starts.append(fn.start_byte)
+                outers.append(fn)
+                nested.append([])
+        return (starts, outers), nested
 
     def facts(self, function: Node) -> FunctionFacts:
         facts = self._functions.get(function.id)
         if facts is None:
             facts = FunctionFacts(function, self)
             self._functions[function.id] = facts
+            if len(self._functions) > _FACTS_CACHE:
+                self._functions.popitem(last=False)
+        else:
+            self._functions.move_to_end(function.id)
         return facts
 
     def facts_for(self, node: Node) -> FunctionFacts | None:
@@ -254,7 +278,7 @@ class FunctionFacts:
         self._by_name: dict[str, list[Variable]] = {}
         self.loops: list[Loop] = []
         self.write_sites: list[tuple[Node, Variable]] = []  # where each variable is written
-        self._uses: list[Node] = []
+        self._uses: list[Node] = []  # only while scanning
         self._scan()
 
     # -- building ---------------------------------------------------------------------------
@@ -285,7 +309,8 @@ class FunctionFacts:
         for vars_ in self._by_name.values():
             vars_.sort(key=lambda v: v.scope_start)
         declared_ids = {v.node.id for v in self.variables}
-        for use in self._uses:
+        uses, self._uses = self._uses, []
+        for use in uses:
             if use.id in declared_ids:
                 continue
             var = self.resolve(use)

@@ -134,6 +134,37 @@ class Matcher:
     def __init__(self, dialect: Dialect, facts: FileFacts) -> None:
         self.dialect = dialect
         self.facts = facts
+        self._callees: dict[int, Callee] = {}  # every pattern asks again about the same calls
+        self._seen: dict[int, SeenThrough | None] = {}
+
+    def callee(self, node: Node) -> Callee:
+        info = self._callees.get(node.id)
+        if info is None:
+            info = self._callees[node.id] = callee(node, self.dialect)
+        return info
+
+    def resolved(self, node: Node) -> Node:
+        """`node` without parentheses, looked through stable locals to what they hold."""
+        node = strip_parens(node)
+        for _ in range(_MAX_SEE_THROUGH):
+            if node.type != "identifier":
+                break
+            if node.id not in self._seen:
+                self._seen[node.id] = self.facts.see_through(node)
+            seen = self._seen[node.id]
+            if seen is None:
+                break
+            node = strip_parens(seen.value)
+        return node
+
+    def head(self, node: Node) -> tuple[str, str | None]:
+        """A cheap shape of an expression, compared with `pattern_head` before matching."""
+        node = self.resolved(node)
+        if node.type == "call_expression":
+            return ("call", self.callee(node).name)
+        if node.type in ("binary_expression", "unary_expression"):
+            return (node.type, binary_operator(node))
+        return (node.type, None)
 
     def match(self, pattern: P | str, node: Node) -> Match | None:
         if isinstance(pattern, str):
@@ -151,7 +182,10 @@ class Matcher:
             return True
         hops = 0
         while node.type == "identifier" and p.kind != "id" and hops < _MAX_SEE_THROUGH:
-            seen = self.facts.see_through(node)
+            if node.id in self._seen:
+                seen = self._seen[node.id]
+            else:
+                seen = self._seen[node.id] = self.facts.see_through(node)
             if seen is None:
                 break
             m.through.append(seen)
@@ -164,7 +198,7 @@ class Matcher:
         if p.kind == "call":
             if node.type != "call_expression":
                 return False
-            info = callee(node, self.dialect)
+            info = self.callee(node)
             if len(info.args) != len(p.children):
                 return False
             if p.callee_mv is not None:
@@ -197,6 +231,21 @@ class Matcher:
             arg = node.child_by_field_name("argument")
             return arg is not None and self._match(p.children[0], arg, m)
         return False
+
+
+def pattern_head(p: P) -> tuple[str, str | None] | None:
+    """The shape `Matcher.head` must report for code `p` can match; None: anything."""
+    if p.kind == "mv":
+        return None
+    if p.kind == "call":
+        return None if p.callee_mv else ("call", str(p.value))
+    if p.kind == "bin":
+        return ("binary_expression", str(p.value))
+    if p.kind == "unary":
+        return ("unary_expression", str(p.value))
+    if p.kind == "num":
+        return None  # `2` also matches `-2`'s unary form and suffixed literals
+    return None
 
 
 class Unavailable(Exception):

@@ -316,9 +316,24 @@ class PatternRule(Rule):
         names = {str(compile_expression(r.pattern).value) for r in cls.rewrites}
         return tuple(sorted(names))
 
+    @classmethod
+    def _first_argument_heads(cls) -> list[tuple[str, str | None] | None]:
+        from .patterns import compile_expression, pattern_head
+
+        heads = []
+        for r in cls.rewrites:
+            p = compile_expression(r.pattern)
+            heads.append(pattern_head(p.children[0]) if p.children else None)
+        return heads
+
     def check(self, ctx: FileContext) -> Iterator[Finding]:
+        heads = self._first_argument_heads()
         for node in ctx.calls(*self.outer_names()):
-            for rewrite in self.rewrites:
+            args = ctx.matcher.callee(node).args
+            head = ctx.matcher.head(args[0]) if args else None
+            for rewrite, want in zip(self.rewrites, heads):
+                if want is not None and head is not None and want != head:
+                    continue  # cannot match: skip building a Match
                 m = ctx.match(rewrite.pattern, node)
                 if m is None:
                     continue
