@@ -209,7 +209,7 @@ class Matcher:
             elif info.name != p.value and not (info.name is None and info.raw == p.value):
                 return False
             m.calls.append((node, info))
-            return all(self._match(cp, arg, m) for cp, arg in zip(p.children, info.args))
+            return all(self._match(cp, arg, m) for cp, arg in zip(p.children, info.args, strict=True))
         if p.kind == "bin":
             if node.type != "binary_expression" or binary_operator(node) != p.value:
                 return False

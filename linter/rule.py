@@ -20,8 +20,8 @@ from tree_sitter import Node, Query, QueryCursor, Tree
 from .dataflow import FileFacts
 from .fixes import Applicability, DeadDeclaration, Edit, Fix, declaration_removal
 from .languages import Dialect, Language
-from .patterns import Match, Matcher
-from .syntax import callee
+from .patterns import Match, Matcher, Template, Unavailable, compile_expression, pattern_head, render_first
+from .syntax import ALIASES, METHODS, callee, canonical_name, is_pure, iter_descendants, number_value, strip_parens, text
 
 BOM = b"\xef\xbb\xbf"
 _INTEGER_TYPE = re.compile(r"\b(?:int|unsigned|signed|long|short|char|bool|uint|u?int\d+_t|size_t|ptrdiff_t|[iu]vec\d)\b")
@@ -94,15 +94,11 @@ _TAIL = re.compile(rb"[A-Za-z_]\w*(?=\s*(?:<[^()]*>)?\s*$)")
 @lru_cache(maxsize=4096)
 def _tail_canonical(tail: str, dialect: Dialect) -> frozenset[str | None]:
     """The canonical names a call whose callee ends in `tail` can have (method forms too)."""
-    from .syntax import METHODS, canonical_name
-
     names: set[str | None] = {canonical_name(tail, 1, dialect)[0], canonical_name(tail, 2, dialect)[0]}
     names.add(METHODS.get(tail))
     if "::" not in tail:
         for ns in dialect.namespaces:
             names.add(canonical_name(ns + tail, 1, dialect)[0])
-    from .syntax import ALIASES
-
     for raw, name in ALIASES.items():  # `FVector::DotProduct` ends in `DotProduct`
         if raw.endswith("::" + tail):
             names.add(name)
@@ -189,8 +185,6 @@ class FileContext:
 
     def _drops_comment(self, match: Match) -> bool:
         """Whether the replaced expression holds a comment that no bound part carries over."""
-        from .syntax import iter_descendants
-
         kept = [(n.start_byte, n.end_byte) for n in match.bindings.values()]
         for sub in iter_descendants(match.node):
             if sub.type == "comment" and not any(a <= sub.start_byte and sub.end_byte <= b for a, b in kept):
@@ -210,32 +204,28 @@ class FileContext:
 
     def is_double(self, node: Node) -> bool:
         """Whether the declared type of a variable the expression reads is double precision."""
-        from .syntax import iter_descendants, text as node_text
-
         for sub in iter_descendants(node):
             if sub.type != "identifier":
                 continue
             facts = self.facts.facts_for(sub)
             var = facts.resolve(sub) if facts is not None else None
-            var = var or self.facts.globals.get(node_text(sub))
+            var = var or self.facts.globals.get(text(sub))
             if var is not None and re.search(r"double|\bdvec|\bdmat|\bdquat|\w+d\b", var.type_text):
                 return True
         return False
 
     def is_integer(self, node: Node) -> bool:
         """Whether an operand is an integer literal or a variable declared with an integer type."""
-        from .syntax import strip_parens, text as node_text
-
         node = strip_parens(node)
         if node.type == "number_literal":
-            raw = node_text(node).lower()
+            raw = text(node).lower()
             return not raw.startswith("0x") and not any(c in raw for c in ".ef") or \
                 (raw.startswith("0x") and "p" not in raw)
         if node.type != "identifier":
             return False
         facts = self.facts.facts_for(node)
         var = facts.resolve(node) if facts is not None else None
-        var = var or self.facts.globals.get(node_text(node))
+        var = var or self.facts.globals.get(text(node))
         return var is not None and bool(_INTEGER_TYPE.search(var.type_text)) and \
             not re.search(r"float|double|half|vec|mat", var.type_text)
 
@@ -311,15 +301,11 @@ class PatternRule(Rule):
 
     @classmethod
     def outer_names(cls) -> tuple[str, ...]:
-        from .patterns import compile_expression
-
         names = {str(compile_expression(r.pattern).value) for r in cls.rewrites}
         return tuple(sorted(names))
 
     @classmethod
     def _first_argument_heads(cls) -> list[tuple[str, str | None] | None]:
-        from .patterns import compile_expression, pattern_head
-
         heads = []
         for r in cls.rewrites:
             p = compile_expression(r.pattern)
@@ -331,7 +317,7 @@ class PatternRule(Rule):
         for node in ctx.calls(*self.outer_names()):
             args = ctx.matcher.callee(node).args
             head = ctx.matcher.head(args[0]) if args else None
-            for rewrite, want in zip(self.rewrites, heads):
+            for rewrite, want in zip(self.rewrites, heads, strict=True):
                 if want is not None and head is not None and want != head:
                     continue  # cannot match: skip building a Match
                 m = ctx.match(rewrite.pattern, node)
@@ -360,8 +346,6 @@ def angle_needed_elsewhere(ctx: FileContext, m: Match) -> bool:
     same way: the argument of sin/cos/tan, maybe scaled by a constant (or the initializer of
     the next local in the chain). A slerp that also needs `sin((1 - u) * t)`, or code that
     returns, stores or prints `t`, uses the angle: then the trig is legitimate."""
-    from .syntax import number_value, strip_parens
-
     chain_values = [(s.value.start_byte, s.value.end_byte) for s in m.through]
     for seen in m.through:
         for read in seen.variable.reads:
@@ -386,14 +370,11 @@ def angle_needed_elsewhere(ctx: FileContext, m: Match) -> bool:
     return False
 
 
-def rewrite_finding(rule: Rule, ctx: FileContext, m: Match, rewrite: Rewrite) -> Finding | None:
+def rewrite_finding(rule: "PatternRule", ctx: FileContext, m: Match, rewrite: Rewrite) -> Finding | None:
     """The finding for a matched rewrite, with its fix (or why it has none).
 
     None when the rewrite does not apply: the dialect cannot write it, or the angle the match
     went through is needed for more than this round trip."""
-    from .patterns import Template, Unavailable, render_first
-    from .syntax import is_pure, text
-
     if m.through and not rule.exact and angle_needed_elsewhere(ctx, m):
         return None
 
@@ -404,7 +385,7 @@ def rewrite_finding(rule: Rule, ctx: FileContext, m: Match, rewrite: Rewrite) ->
     except Unavailable:
         return None
     bare = _snippet(template.render(m, ctx.dialect, bare=True, constants=constants))
-    message = rule.message(code, bare)  # type: ignore[attr-defined]
+    message = rule.message(code, bare)
     repeated = {name for name in m.bindings if template.source.count("$" + name) > 1}
     impure = [name for name in repeated if not is_pure(m.bindings[name], ctx.dialect)]
     if impure:

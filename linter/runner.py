@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import multiprocessing
 import os
-import re
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -218,7 +217,8 @@ def check_file(path: str, language_name: str, options: CheckOptions) -> FileResu
                 f"{path}: skipped: {size / 2**20:.1f} MiB is over the maximum file size "
                 f"({options.max_file_size / 2**20:.1f} MiB, --max-file-size)")
             return result
-        raw = Path(path).read_bytes()
+        with open(path, "rb") as handle:  # not pathlib: its objects cost more than the read
+            raw = handle.read()
     except OSError as exc:
         result.error = f"{path}: cannot read: {exc.strerror or exc}"
         return result
