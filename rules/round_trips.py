@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import re
 from typing import Iterator
+
+from tree_sitter import Node
 
 from notrig.linter.fixes import Applicability
 from notrig.linter.patterns import Match
@@ -140,7 +143,8 @@ class TrigOfAtan2(PatternRule):
     ```cpp
     Vec2 dir = Vec2(d.x / std::hypot(d.x, d.y), d.y / std::hypot(d.x, d.y));
     ```
-    Shaders get `normalize(vec2(x, y))` and `y / length(vec2(x, y))`.
+    Shaders get `normalize(v)` when the angle is that of a 2-vector `v` (`atan(v.y, v.x)`),
+    `normalize(vec2(x, y))` otherwise, and `y / length(vec2(x, y))` for a single sine.
 
     ## Fix safety
     Unsafe: at the origin `atan2(0, 0) = 0` gives (1, 0) where the rewrite gives NaN; without
@@ -189,10 +193,38 @@ class TrigOfAtan2(PatternRule):
             for rewrite in self.vectors:
                 m: Match | None = ctx.match(rewrite.pattern, node)
                 if m is not None:
+                    if rewrite is self.vectors[0] and ctx.dialect.vec2:
+                        whole = _whole_vector(ctx, m)
+                        if whole is not None:
+                            # (v.x, v.y) of a 2-vector v: the direction is normalize(v) itself.
+                            m.bindings["v"] = whole
+                            rewrite = Rewrite(rewrite.pattern, ("normalize($v)",), UNSAFE, _ORIGIN)
                     finding = rewrite_finding(self, ctx, m, rewrite)
                     if finding is not None:
                         yield finding
                     break
+
+
+_SHADER_VEC2 = re.compile(r"^(?:const\s+)?(?:vec2|dvec2|float2|double2|half2|min16float2)$")
+
+
+def _whole_vector(ctx: FileContext, m: Match) -> Node | None:
+    """`v` when the match's x and y are `v.x` and `v.y` of a variable declared as a 2-vector."""
+    x, y = m.bindings.get("x"), m.bindings.get("y")
+    if x is None or y is None or x.type != "field_expression" or y.type != "field_expression":
+        return None
+    bx, by = x.child_by_field_name("argument"), y.child_by_field_name("argument")
+    fx, fy = x.child_by_field_name("field"), y.child_by_field_name("field")
+    if bx is None or by is None or fx is None or fy is None or bx.type != "identifier":
+        return None
+    if (text(fx), text(fy)) not in (("x", "y"), ("r", "g"), ("s", "t")) or text(bx) != text(by):
+        return None
+    facts = ctx.facts.facts_for(bx)
+    var = facts.resolve(bx) if facts is not None else None
+    var = var or ctx.facts.globals.get(text(bx))
+    if var is None or not _SHADER_VEC2.match(" ".join(var.type_text.split())):
+        return None
+    return bx
 
 
 class TrigMultipleOfInverse(PatternRule):
