@@ -21,7 +21,7 @@ from .dataflow import FileFacts
 from .fixes import Applicability, DeadDeclaration, Edit, Fix, declaration_removal
 from .languages import Dialect, Language
 from .patterns import Match, Matcher, Template, Unavailable, compile_expression, pattern_head, render_first
-from .syntax import ALIASES, METHODS, callee, canonical_name, is_pure, iter_descendants, number_value, strip_parens, text
+from .syntax import ALIASES, METHODS, callee, canonical_name, is_pure, iter_descendants, strip_parens, text
 
 BOM = b"\xef\xbb\xbf"
 _INTEGER_TYPE = re.compile(r"\b(?:int|unsigned|signed|long|short|char|bool|uint|u?int\d+_t|size_t|ptrdiff_t|[iu]vec\d)\b")
@@ -55,9 +55,6 @@ class Rule:
     # The rule can only fire in a file whose bytes contain one of these (checked before
     # parsing, with `in`: a substring scan runs at memory speed, a regex does not).
     needs: ClassVar[tuple[bytes, ...]] = (b"",)
-    # The rewrite is exactly what the code approximates (NT101: `x`): report it even through
-    # a local whose angle is also used for something else.
-    exact: ClassVar[bool] = False
 
     def check(self, ctx: "FileContext") -> Iterable[Finding]:
         raise NotImplementedError
@@ -299,6 +296,10 @@ class PatternRule(Rule):
     def message(self, code: str, replacement: str) -> str:
         raise NotImplementedError
 
+    def accepts(self, ctx: FileContext, m: Match) -> bool:
+        """A last say on a match before it is reported (a rule may find it legitimate)."""
+        return True
+
     @classmethod
     def outer_names(cls) -> tuple[str, ...]:
         names = {str(compile_expression(r.pattern).value) for r in cls.rewrites}
@@ -323,13 +324,14 @@ class PatternRule(Rule):
                 m = ctx.match(rewrite.pattern, node)
                 if m is None:
                     continue
+                if not self.accepts(ctx, m):
+                    break
                 finding = rewrite_finding(self, ctx, m, rewrite)
                 if finding is not None:
                     yield finding
                 break
 
 
-_FORWARD_TRIG = frozenset({"sin", "cos", "tan"})
 _SNIPPET = 80
 
 
@@ -339,45 +341,10 @@ def _snippet(code: str) -> str:
     return code if len(code) <= _SNIPPET else code[: _SNIPPET - 1] + "…"
 
 
-def angle_needed_elsewhere(ctx: FileContext, m: Match) -> bool:
-    """Whether a local the match looked through is also used as an angle in its own right.
-
-    `float t = acos(d); ... sin(t)` is a round trip only if every read of `t` is undone the
-    same way: the argument of sin/cos/tan, maybe scaled by a constant (or the initializer of
-    the next local in the chain). A slerp that also needs `sin((1 - u) * t)`, or code that
-    returns, stores or prints `t`, uses the angle: then the trig is legitimate."""
-    chain_values = [(s.value.start_byte, s.value.end_byte) for s in m.through]
-    for seen in m.through:
-        for read in seen.variable.reads:
-            if any(a <= read.start_byte < b for a, b in chain_values):
-                continue
-            node = read
-            parent = node.parent
-            while parent is not None and parent.type == "parenthesized_expression":
-                node, parent = parent, parent.parent
-            if parent is not None and parent.type == "binary_expression" and \
-                    parent.child_by_field_name("operator") is not None and \
-                    parent.child_by_field_name("operator").type in ("*", "/"):
-                other = [c for c in (parent.child_by_field_name("left"), parent.child_by_field_name("right"))
-                         if c is not None and c.id != node.id]
-                if other and number_value(strip_parens(other[0])) is not None:
-                    node, parent = parent, parent.parent
-                    while parent is not None and parent.type == "parenthesized_expression":
-                        node, parent = parent, parent.parent
-            call = parent.parent if parent is not None and parent.type == "argument_list" else None
-            if call is None or call.type != "call_expression" or callee(call, ctx.dialect).name not in _FORWARD_TRIG:
-                return True
-    return False
-
-
 def rewrite_finding(rule: "PatternRule", ctx: FileContext, m: Match, rewrite: Rewrite) -> Finding | None:
     """The finding for a matched rewrite, with its fix (or why it has none).
 
-    None when the rewrite does not apply: the dialect cannot write it, or the angle the match
-    went through is needed for more than this round trip."""
-    if m.through and not rule.exact and angle_needed_elsewhere(ctx, m):
-        return None
-
+    None when the dialect cannot write the rewrite."""
     code = _snippet(text(m.node))
     constants = ctx.constant_style(m)
     try:

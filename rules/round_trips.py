@@ -10,7 +10,7 @@ from tree_sitter import Node
 from notrig.linter.fixes import Applicability
 from notrig.linter.patterns import Match
 from notrig.linter.rule import FileContext, Finding, PatternRule, Rewrite, rewrite_finding
-from notrig.linter.syntax import text
+from notrig.linter.syntax import callee, number_value, strip_parens, text
 
 SAFE, UNSAFE = Applicability.SAFE, Applicability.UNSAFE
 
@@ -22,7 +22,50 @@ _POLE = ("at the pole (x = 0 for acos, x = ±1 for asin) the original is a huge 
          "(tan of π/2 rounded), the rewrite ±inf")
 
 
-class TrigInverseIdentity(PatternRule):
+_FORWARD_TRIG = frozenset({"sin", "cos", "tan"})
+
+
+def angle_needed_elsewhere(ctx: FileContext, m: Match) -> bool:
+    """Whether a local the match looked through is also used as an angle in its own right.
+
+    `float t = acos(d); ... sin(t)` is a round trip only if every read of `t` is undone the
+    same way: the argument of sin/cos/tan, maybe scaled by a constant (or the initializer of
+    the next local in the chain). A slerp that also needs `sin((1 - u) * t)`, or code that
+    returns, stores or prints `t`, uses the angle: then the trig is legitimate."""
+    chain_values = [(s.value.start_byte, s.value.end_byte) for s in m.through]
+    for seen in m.through:
+        for read in seen.variable.reads:
+            if any(a <= read.start_byte < b for a, b in chain_values):
+                continue
+            node, parent = _outside_parens(read)
+            if parent is not None and parent.type == "binary_expression" and \
+                    parent.child_by_field_name("operator") is not None and \
+                    parent.child_by_field_name("operator").type in ("*", "/"):
+                other = [c for c in (parent.child_by_field_name("left"), parent.child_by_field_name("right"))
+                         if c is not None and c.id != node.id]
+                if other and number_value(strip_parens(other[0])) is not None:
+                    node, parent = _outside_parens(parent)
+            call = parent.parent if parent is not None and parent.type == "argument_list" else None
+            if call is None or call.type != "call_expression" or callee(call, ctx.dialect).name not in _FORWARD_TRIG:
+                return True
+    return False
+
+
+def _outside_parens(node: Node) -> tuple[Node, Node | None]:
+    parent = node.parent
+    while parent is not None and parent.type == "parenthesized_expression":
+        node, parent = parent, parent.parent
+    return node, parent
+
+
+class RoundTripRule(PatternRule):
+    """The NT1 rules: quiet when the angle they look through is needed as an angle."""
+
+    def accepts(self, ctx: FileContext, m: Match) -> bool:
+        return not (m.through and angle_needed_elsewhere(ctx, m))
+
+
+class TrigInverseIdentity(RoundTripRule):
     """## What it does
     Finds a trigonometric function applied to its own inverse: `cos(acos(x))`,
     `sin(asin(x))`, `tan(atan(x))`, also through a local (`float a = acos(x); ... cos(a)`).
@@ -49,9 +92,6 @@ class TrigInverseIdentity(PatternRule):
 
     code = "NT101"
     name = "trig-inverse-identity"
-    # `x` is exactly what the round trip approximates: worth reporting even where the angle
-    # is also used for something else.
-    exact = True
     summary = "`cos(acos(x))`, `sin(asin(x))`, `tan(atan(x))` → `x`"
     needs = _NEEDS_INVERSE
     rewrites = (
@@ -63,8 +103,13 @@ class TrigInverseIdentity(PatternRule):
     def message(self, code: str, replacement: str) -> str:
         return f"Inverse-trig round trip: `{code}` is just `{replacement}`"
 
+    def accepts(self, ctx: FileContext, m: Match) -> bool:
+        # `x` is exactly what the round trip approximates: worth reporting even where the
+        # angle is also used for something else.
+        return True
 
-class TrigInverseCofunction(PatternRule):
+
+class TrigInverseCofunction(RoundTripRule):
     """## What it does
     Finds a trigonometric function of a different inverse: `sin(acos(x))`, `cos(asin(x))`,
     `tan(acos(x))`, `tan(asin(x))`, `sin(atan(x))`, `cos(atan(x))`, also through locals.
@@ -124,7 +169,7 @@ _VEC2_TYPES = frozenset(
 )
 
 
-class TrigOfAtan2(PatternRule):
+class TrigOfAtan2(RoundTripRule):
     """## What it does
     Finds `sin`, `cos` or `tan` of `atan2(y, x)` (GLSL: the two-argument `atan(y, x)`), and a
     2D vector built as `vec2(cos(a), sin(a))` from `a = atan2(v.y, v.x)`.
@@ -193,6 +238,8 @@ class TrigOfAtan2(PatternRule):
             for rewrite in self.vectors:
                 m: Match | None = ctx.match(rewrite.pattern, node)
                 if m is not None:
+                    if not self.accepts(ctx, m):
+                        break
                     if rewrite is self.vectors[0] and ctx.dialect.vec2:
                         whole = _whole_vector(ctx, m)
                         if whole is not None:
@@ -227,7 +274,7 @@ def _whole_vector(ctx: FileContext, m: Match) -> Node | None:
     return bx
 
 
-class TrigMultipleOfInverse(PatternRule):
+class TrigMultipleOfInverse(RoundTripRule):
     """## What it does
     Finds half and double angles of an inverse: `sin(acos(c) / 2)`, `cos(0.5 * acos(c))`,
     `cos(2 * acos(x))`, `sin(2 * asin(x))`, `sin(2 * atan(x))`, `cos(2 * atan(x))`,

@@ -303,10 +303,16 @@ def test_declaration_read_elsewhere_stays() -> None:
 
 
 @pytest.mark.parametrize("use", ["a", "sinf((1 - u) * a)", "g(a)", "a * u"])
-def test_angle_used_as_an_angle_is_legitimate(use: str) -> None:
-    # The angle is an output or feeds more than a round trip (a slerp): no finding.
+def test_round_trip_rules_stay_quiet_when_the_angle_is_used_as_an_angle(use: str) -> None:
+    # The angle is an output or feeds more than a round trip (a slerp): no NT102 finding. A
+    # plain PatternRule has no such opinion; the NT1 rules decide it in `accepts`.
+    from notrig.rules.round_trips import TrigInverseCofunction
+
     src = f"float f(float c, float u) {{\n    float a = acosf(c);\n    return sinf(a) + {use};\n}}\n"
-    assert list(_SinAcos().check(context("c", src))) == []
+    assert list(TrigInverseCofunction().check(context("c", src))) == []
+    assert len(list(_SinAcos().check(context("c", src)))) == 1
+    quiet = "float f(float c) {\n    float a = acosf(c);\n    return sinf(a) + tanf(2 * a);\n}\n"
+    assert len(list(TrigInverseCofunction().check(context("c", quiet)))) == 1  # scaled: still a round trip
 
 
 def test_two_reads_rewritten_in_one_pass_free_the_declaration() -> None:
