@@ -255,6 +255,13 @@ class FileFacts:
         function = self.function_of(node)
         return self.facts(function) if function is not None else None
 
+    def variable_of(self, ident: Node) -> Variable | None:
+        """The variable an identifier names: a local or parameter of its function, else a
+        file-level one; None for names the file does not declare."""
+        facts = self.facts_for(ident)
+        var = facts.resolve(ident) if facts is not None else None
+        return var or self.globals.get(text(ident))
+
     def see_through(self, ident: Node) -> SeenThrough | None:
         """The initializer of a stable variable, if `ident` names one and the value still holds."""
         if ident.type != "identifier":
@@ -393,19 +400,7 @@ class FunctionFacts:
 
     def resolve(self, ident: Node) -> Variable | None:
         """The declaration an identifier refers to at its position, None if not in this function."""
-        candidates = self._by_name.get(text(ident))
-        if not candidates:
-            return None
-        pos = ident.start_byte
-        best: Variable | None = None
-        for var in candidates:
-            if var.scope_start <= pos < var.scope_end and var.node.id != ident.id:
-                if best is None or var.scope_start >= best.scope_start:
-                    best = var
-        return best
-
-    def stable(self, var: Variable) -> bool:
-        return not var.written
+        return self._resolve_at(text(ident), ident.start_byte, ident)
 
     def see_through(self, ident: Node) -> SeenThrough | None:
         var = self.resolve(ident)
@@ -444,10 +439,7 @@ class FunctionFacts:
                     return False
                 # A name declared nowhere in the file (a uniform, a built-in input) is taken as
                 # constant unless the function writes it or shadows it before the use.
-                shadow = self._resolve_at(name, use.start_byte)
-                if shadow is not None:
-                    return False
-                if self._written_unresolved(name):
+                if self._resolve_at(name, use.start_byte) is not None:
                     return False
                 continue
             if at_def.written:
@@ -456,17 +448,14 @@ class FunctionFacts:
                 return False
         return True
 
-    def _resolve_at(self, name: str, pos: int) -> Variable | None:
+    def _resolve_at(self, name: str, pos: int, ident: Node | None = None) -> Variable | None:
+        """The innermost declaration of `name` in scope at `pos` (not `ident`'s own)."""
         best: Variable | None = None
         for var in self._by_name.get(name, ()):
-            if var.scope_start <= pos < var.scope_end:
+            if var.scope_start <= pos < var.scope_end and (ident is None or var.node.id != ident.id):
                 if best is None or var.scope_start >= best.scope_start:
                     best = var
         return best
-
-    def _written_unresolved(self, name: str) -> bool:
-        glob = self.file.globals.get(name)
-        return glob is not None and glob.written
 
     def written_within(self, var: Variable, region: Node) -> bool:
         """Whether `var` is written anywhere inside `region` (a loop, a block)."""

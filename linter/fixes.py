@@ -71,15 +71,7 @@ class Fix:
         """The edits this fix makes when applied alone: its own, and the removal of each
         declaration it leaves unread (those whose every read its edits rewrite)."""
         edits = list(self.edits)
-        changed = True
-        pending = list(self.dead)
-        while changed:
-            changed = False
-            for dead in list(pending):
-                if all(any(e.start <= a and b <= e.end and e.start < e.end for e in edits) for a, b in dead.reads):
-                    edits.append(dead.removal)
-                    pending.remove(dead)
-                    changed = True
+        free_dead_declarations(self.dead, edits)
         return tuple(sorted(edits))
 
 
@@ -134,7 +126,14 @@ def choose(fixes: Iterable[Fix], unsafe_fixes: bool) -> tuple[list[Fix], list[Ed
         edits.extend(e for e in fix.edits if e not in edits)
     # Declarations whose every read is now inside a taken edit (or inside a removal taken
     # before it: `float b = a;` going away frees `a` too).
-    pending = [dead for fix in taken for dead in fix.dead]
+    free_dead_declarations([dead for fix in taken for dead in fix.dead], edits)
+    return taken, sorted(edits)
+
+
+def free_dead_declarations(candidates: Iterable[DeadDeclaration], edits: list[Edit]) -> None:
+    """Add to `edits` the removal of each declaration whose every read lies inside an edit
+    (a removal counts too: `float b = a;` going away frees `a`), until none is left to add."""
+    pending = list(candidates)
     changed = True
     while changed:
         changed = False
@@ -148,7 +147,6 @@ def choose(fixes: Iterable[Fix], unsafe_fixes: bool) -> tuple[list[Fix], list[Ed
                 edits.append(dead.removal)
                 pending.remove(dead)
                 changed = True
-    return taken, sorted(edits)
 
 
 _LONE_LF = re.compile(r"(?<!\r)\n")

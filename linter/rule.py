@@ -204,9 +204,7 @@ class FileContext:
         for sub in iter_descendants(node):
             if sub.type != "identifier":
                 continue
-            facts = self.facts.facts_for(sub)
-            var = facts.resolve(sub) if facts is not None else None
-            var = var or self.facts.globals.get(text(sub))
+            var = self.facts.variable_of(sub)
             if var is not None and re.search(r"double|\bdvec|\bdmat|\bdquat|\w+d\b", var.type_text):
                 return True
         return False
@@ -220,9 +218,7 @@ class FileContext:
                 (raw.startswith("0x") and "p" not in raw)
         if node.type != "identifier":
             return False
-        facts = self.facts.facts_for(node)
-        var = facts.resolve(node) if facts is not None else None
-        var = var or self.facts.globals.get(text(node))
+        var = self.facts.variable_of(node)
         return var is not None and bool(_INTEGER_TYPE.search(var.type_text)) and \
             not re.search(r"float|double|half|vec|mat", var.type_text)
 

@@ -19,12 +19,12 @@ from typing import Iterable, Iterator, Sequence
 from tree_sitter import Tree
 
 from . import suppress
+from .config import DEFAULT_MAX_FILE_SIZE
 from .fixes import Fix, WriteError, apply_edits, choose, write_atomically
 from .languages import LANGUAGES, Language
 from .rule import FileContext, Finding, LineIndex, Rule
 from .syntax import error_count
 
-DEFAULT_MAX_FILE_SIZE = 10 * 1024 * 1024
 MAX_PASSES = 10
 _SUPPRESSION_MARK = b"notrig:"
 

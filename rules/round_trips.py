@@ -266,9 +266,7 @@ def _whole_vector(ctx: FileContext, m: Match) -> Node | None:
         return None
     if (text(fx), text(fy)) not in (("x", "y"), ("r", "g"), ("s", "t")) or text(bx) != text(by):
         return None
-    facts = ctx.facts.facts_for(bx)
-    var = facts.resolve(bx) if facts is not None else None
-    var = var or ctx.facts.globals.get(text(bx))
+    var = ctx.facts.variable_of(bx)
     if var is None or not _SHADER_VEC2.match(" ".join(var.type_text.split())):
         return None
     return bx
