@@ -39,6 +39,10 @@ class Dialect:
     inversesqrt: str = ""
     # Whether hypot() exists (C, C++, CUDA do; shading languages do not).
     hypot: bool = True
+    # Whether a fused multiply-add that rounds once exists for float: C99's fma/fmaf, std::fma,
+    # glm::fma, CUDA and Metal. HLSL's fma is double-only (mad need not fuse); GLSL has fma only
+    # from #version 400 / 320 es, and a dialect does not know the file's version.
+    fma: bool = True
     # GLSL spells atan2 as the two-argument atan.
     atan2_spelling: str = "atan2"
     # The two-component float vector constructor, or "" when the language has none built in.
@@ -106,6 +110,7 @@ GLSL = Dialect(
     float_constants=True,
     inversesqrt="inversesqrt",
     hypot=False,
+    fma=False,
     atan2_spelling="atan",
     vec2="vec2",
     c_suffixes=False,
@@ -117,6 +122,7 @@ HLSL = Dialect(
     name="hlsl",
     inversesqrt="rsqrt",
     hypot=False,
+    fma=False,
     vec2="float2",
     c_suffixes=False,
     sincos="sincos",

@@ -272,16 +272,36 @@ class FileContext:
 
 
 @dataclass(frozen=True)
+class Form:
+    """A template with a fix level of its own: a form only some dialects can write may be safer
+    (`fma(2*x, x, -1)` rounds once) than the fallback the others get."""
+
+    source: str
+    applicability: Applicability
+    reason: str  # why the level, one sentence
+
+
+@dataclass(frozen=True)
 class Rewrite:
     """One naive form and what replaces it.
 
     `templates` are tried in order; the first one the dialect can write is used (GLSL gets
-    `inversesqrt`, C falls back to `1 / sqrt`)."""
+    `inversesqrt`, C falls back to `1 / sqrt`). A plain string takes the rewrite's level and
+    reason; a `Form` brings its own. `less_accurate`, when set, says why the verification
+    measured the rewrite less accurate than the naive form somewhere, and by how much: only an
+    unsafe rewrite may be (tests/test_verify_accuracy.py)."""
 
     pattern: str
-    templates: tuple[str, ...]
+    templates: tuple[str | Form, ...]
     applicability: Applicability
     reason: str  # why the level, one sentence
+    less_accurate: str = ""
+
+    def forms(self) -> tuple[Form, ...]:
+        return tuple(t if isinstance(t, Form) else Form(t, self.applicability, self.reason) for t in self.templates)
+
+    def levels(self) -> frozenset[Applicability]:
+        return frozenset(f.applicability for f in self.forms())
 
 
 class PatternRule(Rule):
@@ -344,9 +364,11 @@ def rewrite_finding(rule: "PatternRule", ctx: FileContext, m: Match, rewrite: Re
     code = _snippet(text(m.node))
     constants = ctx.constant_style(m)
     try:
-        template, content = render_first(tuple(Template(t) for t in rewrite.templates), m, ctx.dialect, constants)
+        forms = rewrite.forms()
+        template, content = render_first(tuple(Template(f.source) for f in forms), m, ctx.dialect, constants)
     except Unavailable:
         return None
+    form = next(f for f in forms if f.source == template.source)
     bare = _snippet(template.render(m, ctx.dialect, bare=True, constants=constants))
     message = rule.message(code, bare)
     repeated = {name for name in m.bindings if template.source.count("$" + name) > 1}
@@ -357,7 +379,7 @@ def rewrite_finding(rule: "PatternRule", ctx: FileContext, m: Match, rewrite: Re
             "the argument has side effects or calls an unknown function and would be evaluated twice; bind it to a local first",
         )
     else:
-        level, reason = rewrite.applicability, rewrite.reason
+        level, reason = form.applicability, form.reason
         if template.source.startswith("$") and template.source[1:].isidentifier() and \
                 ctx.is_integer(m.bindings[template.source[1:]]):
             # `cos(acos(n)) / 2` is a floating-point division; `n / 2` would not be.

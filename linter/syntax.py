@@ -287,7 +287,7 @@ def spell(name: str, like: Spelling, dialect: Dialect) -> str | None:
         if not dialect.inversesqrt:
             return None
         return like.prefix + dialect.inversesqrt
-    if name == "hypot" and not dialect.hypot:
+    if (name == "hypot" and not dialect.hypot) or (name == "fma" and not dialect.fma):
         return None
     if name == "atan2":
         name = dialect.atan2_spelling

@@ -9,7 +9,7 @@ from tree_sitter import Node
 
 from notrig.linter.fixes import Applicability
 from notrig.linter.patterns import Match
-from notrig.linter.rule import FileContext, Finding, PatternRule, Rewrite, rewrite_finding
+from notrig.linter.rule import FileContext, Finding, Form, PatternRule, Rewrite, rewrite_finding
 from notrig.linter.syntax import callee, number_value, strip_parens, text
 
 SAFE, UNSAFE = Applicability.SAFE, Applicability.UNSAFE
@@ -18,6 +18,11 @@ _NEEDS_INVERSE = (b"acos", b"asin", b"atan")
 _EXACT = "the identity holds wherever the original is finite, and the rewrite has fewer roundings"
 _DOMAIN = "the identity holds on [-1, 1], where the original is finite, and the rewrite is at least as accurate (measured)"
 _ATAN_OVERFLOW = "x*x overflows for |x| > 1.8e19 in float32, where the original gives ±1 or 0"
+_HYPOT = "hypot does not overflow: equal for every finite x, and at least as accurate (measured)"
+_ATAN_ROUNDING = ("hypot does not overflow, but in float64 the rewrite is within 1.4 ulp where the original is "
+                  "within 1.13 (measured): a finite result may change in its last bit")
+_SIN_ATAN_ACCURACY = ("glibc's atan and sin are nearly correctly rounded, and sin is flat where atan saturates: "
+                      "the original stays within 1.13-1.45 ulp, the rewrite's three roundings reach 1.4-1.9 ulp")
 _POLE = ("at the pole (x = 0 for acos, x = ±1 for asin) the original is a huge finite number "
          "(tan of π/2 rounded), the rewrite ±inf")
 
@@ -132,13 +137,18 @@ class TrigInverseCofunction(RoundTripRule):
     float s = sqrt((1.0 - c) * (1.0 + c));
     float t = inversesqrt(1.0 + m * m);
     ```
-    C and C++ have no `inversesqrt`: they get `1 / sqrt(1 + m * m)`; HLSL gets `rsqrt`.
+    C and C++ have no `inversesqrt`: they get `1 / hypot(1, m)` (no overflow); HLSL gets `rsqrt`.
 
     ## Fix safety
     Safe for `sin(acos(x))` and `cos(asin(x))`: equal on [-1, 1] and at least as accurate.
     Unsafe for `tan(acos(x))` and `tan(asin(x))`: at the pole (x = 0, x = ±1) the original is
     a huge finite number, since π/2 rounds, and the rewrite is ±inf. Unsafe for the atan
-    forms: `x*x` overflows for |x| > 1.8e19 in float32, giving 0 where the original gives ±1.
+    forms with `inversesqrt` (shaders): `x*x` overflows for |x| > 1.8e19 in float32, giving 0
+    where the original gives ±1. With `hypot` (C, C++, CUDA) nothing overflows: `1 / hypot(1, x)`
+    is safe; `x / hypot(1, x)` stays unsafe because `sin(atan(x))` is the one round trip the
+    naive form already computes well (within 1.13 ulp in float64, measured: glibc's atan and sin
+    are nearly correctly rounded and sin is flat where atan saturates), and the rewrite's three
+    roundings reach 1.4 ulp.
     """
 
     code = "NT102"
@@ -150,8 +160,9 @@ class TrigInverseCofunction(RoundTripRule):
         Rewrite("cos(asin($x))", ("sqrt((1 - $x) * (1 + $x))",), SAFE, _DOMAIN),
         Rewrite("tan(acos($x))", ("sqrt((1 - $x) * (1 + $x)) / $x",), UNSAFE, _POLE),
         Rewrite("tan(asin($x))", ("$x / sqrt((1 - $x) * (1 + $x))",), UNSAFE, _POLE),
-        Rewrite("sin(atan($x))", ("$x * inversesqrt(1 + $x * $x)", "$x / sqrt(1 + $x * $x)"), UNSAFE, _ATAN_OVERFLOW),
-        Rewrite("cos(atan($x))", ("inversesqrt(1 + $x * $x)", "1 / sqrt(1 + $x * $x)"), UNSAFE, _ATAN_OVERFLOW),
+        Rewrite("sin(atan($x))", ("$x * inversesqrt(1 + $x * $x)", Form("$x / hypot(1, $x)", UNSAFE, _ATAN_ROUNDING)),
+                UNSAFE, _ATAN_OVERFLOW, less_accurate=_SIN_ATAN_ACCURACY),
+        Rewrite("cos(atan($x))", ("inversesqrt(1 + $x * $x)", Form("1 / hypot(1, $x)", SAFE, _HYPOT)), UNSAFE, _ATAN_OVERFLOW),
     )
 
     def message(self, code: str, replacement: str) -> str:
@@ -272,6 +283,13 @@ def _whole_vector(ctx: FileContext, m: Match) -> Node | None:
     return bx
 
 
+_FMA = "one rounding: within 0.5 ulp on [-1, 1], where the original loses up to 1e7 ulp near the zero at ±1/√2 (measured)"
+_NO_FMA = ("without a fused multiply-add, near x = ±1/√2, where the result crosses 0, the rounding of x*x is "
+           "all that is left: in float64 up to 3.5e15 ulp where the original has 9.8e14 (measured)")
+_DOUBLE_ANGLE_ACCURACY = ("only the fallback without fma: `1 - 2*x*x` in float64 near x = ±1/√2, 3.5e15 vs 9.8e14 ulp "
+                          "(both errors are about eps in absolute terms; the result is near 0)")
+
+
 class TrigMultipleOfInverse(RoundTripRule):
     """## What it does
     Finds half and double angles of an inverse: `sin(acos(c) / 2)`, `cos(0.5 * acos(c))`,
@@ -295,7 +313,13 @@ class TrigMultipleOfInverse(RoundTripRule):
 
     ## Fix safety
     Safe for the acos and asin forms: equal on [-1, 1] and measured at least as accurate (the
-    half angles also return numbers where the original is NaN). The catalog's
+    half angles also return numbers where the original is NaN). The double angles
+    `cos(2*acos(x))` and `cos(2*asin(x))` are written with a fused multiply-add,
+    `fma(2*x, x, -1)` and `fma(-2*x, x, 1)`: the result crosses 0 at x = ±1/√2, where
+    `2*x*x - 1` keeps nothing but the rounding of `x*x` (in float64 up to 3.5e15 ulp, worse
+    than the original's 9.8e14), while the fma rounds once (0.5 ulp). Languages without a float
+    fma that rounds once (HLSL; GLSL, whose fma needs #version 400) get `2*x*x - 1` as an
+    unsafe fix. The catalog's
     `sqrt(0.5 - 0.5*c)` is written `sqrt((1 - c) / 2)`: the same value, without a `0.5` that
     would turn float code into double in C. Unsafe for the atan forms: `x*x` overflows for
     |x| > 1.8e19 in float32 (`cos(2*atan(x))` becomes inf/inf = NaN), and `tan(2*atan(x))`
@@ -312,9 +336,11 @@ class TrigMultipleOfInverse(RoundTripRule):
         Rewrite("sin(0.5 * acos($x))", ("sqrt((1 - $x) / 2)",), SAFE, _DOMAIN),
         Rewrite("cos(acos($x) / 2)", ("sqrt((1 + $x) / 2)",), SAFE, _DOMAIN),
         Rewrite("cos(0.5 * acos($x))", ("sqrt((1 + $x) / 2)",), SAFE, _DOMAIN),
-        Rewrite("cos(2 * acos($x))", ("2 * $x * $x - 1",), SAFE, _DOMAIN),
+        Rewrite("cos(2 * acos($x))", (Form("fma(2 * $x, $x, -1)", SAFE, _FMA), Form("2 * $x * $x - 1", UNSAFE, _NO_FMA)),
+                SAFE, _FMA, less_accurate=_DOUBLE_ANGLE_ACCURACY),
         Rewrite("sin(2 * acos($x))", (f"2 * $x * {_sqrt_1mx2}",), SAFE, _DOMAIN),
-        Rewrite("cos(2 * asin($x))", ("1 - 2 * $x * $x",), SAFE, _DOMAIN),
+        Rewrite("cos(2 * asin($x))", (Form("fma(-2 * $x, $x, 1)", SAFE, _FMA), Form("1 - 2 * $x * $x", UNSAFE, _NO_FMA)),
+                SAFE, _FMA, less_accurate=_DOUBLE_ANGLE_ACCURACY),
         Rewrite("sin(2 * asin($x))", (f"2 * $x * {_sqrt_1mx2}",), SAFE, _DOMAIN),
         Rewrite("sin(2 * atan($x))", ("2 * $x / (1 + $x * $x)",), UNSAFE, _ATAN_OVERFLOW),
         Rewrite("cos(2 * atan($x))", ("(1 - $x) * (1 + $x) / (1 + $x * $x)",), UNSAFE,
