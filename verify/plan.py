@@ -24,6 +24,7 @@ class Item:
     template: str
     applicability: str  # "safe" / "unsafe" / "display-only"
     reason: str
+    less_accurate: str  # the rule's stated exception, "" when the rewrite must be at least as accurate
 
     @property
     def key(self) -> tuple[str, str, str]:
@@ -37,8 +38,9 @@ class Item:
 def items() -> Iterator[Item]:
     for rule in RULES:
         for rewrite in tuple(getattr(rule, "rewrites", ())) + tuple(getattr(rule, "vectors", ())):
-            for template in rewrite.templates:
-                yield Item(rule.code, rewrite.pattern, template, rewrite.applicability.value, rewrite.reason)
+            for form in rewrite.forms():
+                yield Item(rule.code, rewrite.pattern, form.source, form.applicability.value, form.reason,
+                           rewrite.less_accurate)
 
 
 @dataclass(frozen=True)
