@@ -7,18 +7,23 @@ has them) this script
   2. runs the real `notrig check --fix --unsafe-fixes` on a copy, checks that notrig reported
      each function under the rule that owns the pattern and that the fixed copy has no trig call
      left in it, and takes the fixed function as the rewrite,
-  3. times both in one process, interleaved (naive, rewrite, rewrite, naive, ...), and reports
-     the median of the per-pair ratios naive time / rewrite time with their min and max:
+  3. times both in one process, interleaved: a round is a few naive/rewrite sample pairs, the
+     side timed first alternating (ABBA...), each side's fastest sample standing for it (another
+     process can only make a sample slower); the round's ratio is naive / rewrite time per call.
+     Reported: the median of the rounds' ratios, with their min and max.
        C++   one program per flag set (g++ -O2; g++ -O2 -ffast-math), both sources included into
-             it (`namespace naive { #include ... }`, `namespace fixed { #include ... }`), each
-             function applied over a 2^16-element input array in its own loop;
-       GLSL  one compute shader per form on Mesa's llvmpipe (moderngl, EGL, no GPU).
+             it (`namespace naive_float { #include ... }`, `namespace fixed_float { ... }`), each
+             function inlined into its own loop `out[i] = f(in[i])` over 2^16 inputs;
+       GLSL  one compute shader per form on Mesa's llvmpipe (moderngl, EGL, no GPU), each
+             invocation applying the function 256 times (see glsl_shader).
 
 Prints a table; `--json PATH` also writes the figures (keys: rule, pattern, config, precision).
 `--quick` measures one rewrite per rule, float only, g++ -O2 and llvmpipe, a few rounds: a smoke
 run, not a figure to quote. See bench/README.md for what the ratios assume.
 
     .venv/bin/python bench/rewrites.py [--quick] [--json PATH] [--rounds N] [--only TEXT]
+
+NOTRIG_BENCH_KEEP=DIR keeps the generated sources, harness, assembly and -fopt-info output there.
 """
 
 from __future__ import annotations
@@ -364,6 +369,27 @@ def vectorized_loops(report: str, harness: str) -> set[str]:
     return hits
 
 
+def loop_calls(asm: str) -> dict[str, list[str]]:
+    """The functions each loop_* function calls in g++'s assembly (libm's, after inlining).
+
+    Says what the compiler made of each side: with -ffast-math g++ folds some naive forms itself
+    (then the naive loop calls nothing) or calls libm's vector variants."""
+    calls: dict[str, list[str]] = {}
+    current = None
+    for line in asm.splitlines():
+        m = re.match(r"^_ZL\d+(loop_\w+?)v:$", line)
+        if m:
+            current = m[1]
+            calls[current] = []
+        elif current and line.startswith("\t.cfi_endproc"):
+            current = None
+        elif current:
+            c = re.match(r"^\s+(?:call|jmp)\s+([A-Za-z_]\w*)", line)
+            if c and not c[1].startswith("."):
+                calls[current].append(c[1])
+    return calls
+
+
 def run_cxx(cases: list[Case], precisions: list[str], configs: list[str], work: Path, inputs_path: Path,
             target_ms: float, rounds: int, sub: int) -> list[dict]:
     pairs: dict[str, dict[int, Pair]] = {}
@@ -391,6 +417,9 @@ def run_cxx(cases: list[Case], precisions: list[str], configs: list[str], work: 
         if build.returncode != 0:
             raise SystemExit(f"{' '.join(cmd)} failed:\n{build.stderr[-4000:]}")
         vectorized = vectorized_loops(opt_info.read_text() if opt_info.exists() else "", harness)
+        asm = work / f"harness_{configs.index(config)}.s"
+        subprocess.run(cmd[:-3] + ["-S", "-o", str(asm), str(work / "harness.cpp")], check=True, capture_output=True, cwd=work)
+        calls = loop_calls(asm.read_text())
         print(f"  timing {config} ...", file=sys.stderr, flush=True)
         run = subprocess.run([str(exe), str(inputs_path), str(target_ms), str(rounds), str(sub)], capture_output=True, text=True)
         if run.returncode != 0:
@@ -403,6 +432,8 @@ def run_cxx(cases: list[Case], precisions: list[str], configs: list[str], work: 
                 "naive": pair.naive, "rewrite": pair.rewrite, **ratio_stats(item["ratios"]),
                 "vectorized": {"naive": f"loop_naive_{precision}_{case.key}" in vectorized,
                                "rewrite": f"loop_fixed_{precision}_{case.key}" in vectorized},
+                "calls": {"naive": calls.get(f"loop_naive_{precision}_{case.key}", []),
+                          "rewrite": calls.get(f"loop_fixed_{precision}_{case.key}", [])},
             })
     return results
 
@@ -411,20 +442,25 @@ def run_cxx(cases: list[Case], precisions: list[str], configs: list[str], work: 
 
 
 GLSL_LOCAL = 64
-GLSL_LOADS = 64  # vec4 loads each invocation folds into its sum: 256 scalars or 128 pairs
+GLSL_STEPS = 64  # loop steps per invocation: 4 calls each (2 for the atan2 forms, which take pairs)
+SHRINK = "0.99999994"  # 1 - 2^-24: the inputs change every step, stay in their domain, never fold
 
 
 def glsl_shader(case: Case, functions: str) -> str:
-    """A compute shader applying nt_K to GLSL_LOADS vec4s of inputs and writing their sum.
+    """A compute shader: each invocation loads one vec4 of inputs (4 scalars or 2 (x, y) pairs)
+    from the SSBO, then loops GLSL_STEPS times applying nt_K to its components, rotating them
+    and scaling them by 1 - 2^-24 after each step, and writes the sum.
 
-    A vec4 holds four scalar inputs or two (x, y) pairs: one load feeds several calls, so the
-    harness's own cost (load, loop, sum), which is all the NT101 rewrite `x` leaves, stays small."""
+    One load per invocation, not one per call: on llvmpipe an SSBO load costs more than
+    `sin(acos(x))` itself (measured: with a fresh load per call every acos/atan2 form came out
+    at 2.0-2.5x, the cost of the loads), and the figure is meant to be the function's."""
     k = case.key
     if case.domain == "pairs":
-        call = {"yx": "nt_%d(d.y, d.x) + nt_%d(d.w, d.z)", "vec": "dot(nt_%d(d.xy) + nt_%d(d.zw), vec2(1.0))"}[case.shape]
-        fold = call % (k, k)
+        acc = "vec2"
+        call = {"yx": f"vec2(nt_{k}(d.y, d.x), nt_{k}(d.w, d.z))", "vec": f"nt_{k}(d.xy) + nt_{k}(d.zw)"}[case.shape]
     else:
-        fold = f"nt_{k}(d.x) + nt_{k}(d.y) + nt_{k}(d.z) + nt_{k}(d.w)"
+        acc = "vec4"
+        call = f"vec4(nt_{k}(d.x), nt_{k}(d.y), nt_{k}(d.z), nt_{k}(d.w))"
     mask = (2 * N if case.domain == "pairs" else N) // 4 - 1  # vec4s in the input buffer, minus 1
     return f"""#version 430
 layout(local_size_x = {GLSL_LOCAL}) in;
@@ -433,13 +469,13 @@ layout(std430, binding = 1) writeonly buffer Sums {{ float sums[]; }};
 {functions}
 void main() {{
     uint gid = gl_GlobalInvocationID.x;
-    uint total = gl_NumWorkGroups.x * gl_WorkGroupSize.x;
-    float acc = 0.0;
-    for (uint j = 0u; j < {GLSL_LOADS}u; ++j) {{
-        vec4 d = data[(gid + j * total) & {mask}u];
-        acc += {fold};
+    vec4 d = data[gid & {mask}u];
+    {acc} acc = {acc}(0.0);
+    for (uint j = 0u; j < {GLSL_STEPS}u; ++j) {{
+        acc += {call};
+        d = d.yzwx * {SHRINK};
     }}
-    sums[gid] = acc;
+    sums[gid] = dot(acc, {acc}(1.0));
 }}
 """
 
@@ -473,7 +509,9 @@ def run_glsl(cases: list[Case], work: Path, inputs: dict[str, np.ndarray], targe
         timed(program, 1)  # first run: JIT and warm
         groups = 1
         while True:
-            t = timed(program, groups)
+            # the fastest of three: a calibration slowed by another process would make the
+            # samples short, and then the fixed cost of a dispatch would count in them
+            t = min(timed(program, groups) for _ in range(3))
             if t >= target_ms / 4000 or groups >= max_groups:
                 return max(1, min(max_groups, int(groups * target_ms / 1000 / max(t, 1e-9))))
             groups = min(max_groups, groups * 4)
@@ -550,7 +588,7 @@ def main(argv: list[str] | None = None) -> int:
     configs = ["g++ -O2"] if args.quick else list(CXX_CONFIGS)
     precisions = ["float"] if args.quick else ["float", "double"]
     # Milliseconds per sample, and samples per side in a round (the fastest one counts).
-    cxx_ms, glsl_ms = (0.5, 5.0) if args.quick else (1.0, 20.0)
+    cxx_ms, glsl_ms = (0.5, 5.0) if args.quick else (1.0, 10.0)
     sub_cxx, sub_glsl = (args.sub, args.sub) if args.sub else ((3, 2) if args.quick else (5, 3))
 
     ctx = None
