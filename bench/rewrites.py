@@ -568,10 +568,28 @@ def table(results: list[dict]) -> str:
     return "\n".join("  ".join(cell.ljust(w) for cell, w in zip(row[:5], widths)) + "  " + row[5] for row in rows)
 
 
+def markdown(results: list[dict]) -> str:
+    """One row per rewrite, one column per (config, precision): the table in bench/README.md."""
+    columns = [(c, p) for c in [*CXX_CONFIGS, GLSL_CONFIG] for p in ("float", "double")
+               if any(r["config"] == c and r["precision"] == p for r in results)]
+    cells: dict[tuple[str, str], dict] = {}
+    for r in results:
+        cells.setdefault((r["rule"], r["pattern"]), {})[r["config"], r["precision"]] = r
+    head = "| rule | pattern | " + " | ".join(f"{c} {'f32' if p == 'float' else 'f64'}" for c, p in columns) + " |"
+    lines = [head, "|" + "---|" * (len(columns) + 2)]
+    for (rule, pattern), row in cells.items():
+        shown = [f"{row[k]['ratio']:.1f} ({row[k]['ratio_min']:.1f}–{row[k]['ratio_max']:.1f})" if k in row else ""
+                 for k in columns]
+        lines.append(f"| {rule} | `{pattern}` | " + " | ".join(shown) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="one rewrite per rule, float, g++ -O2 and llvmpipe, 3 rounds")
     parser.add_argument("--json", type=Path, metavar="PATH", help="also write the results as JSON")
+    parser.add_argument("--markdown", type=Path, metavar="PATH", help="also write the ratios as a Markdown table")
+    parser.add_argument("--from-json", type=Path, metavar="PATH", help="measure nothing: print the tables of an earlier --json")
     parser.add_argument("--rounds", type=int, help="rounds per measurement, one ratio each (default 15; --quick 3)")
     parser.add_argument("--sub", type=int, help="samples per side in a round, the fastest counts (default 5 C++, 3 GLSL; --quick 3, 2)")
     parser.add_argument("--only", action="append", metavar="TEXT", help="only patterns containing TEXT (repeatable)")
@@ -579,6 +597,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-glsl", action="store_true", help="skip the GLSL measurements")
     args = parser.parse_args(argv)
 
+    if args.from_json:
+        results = json.loads(args.from_json.read_text())["results"]
+        print(table(results))
+        if args.markdown:
+            args.markdown.write_text(markdown(results))
+        return 0
     cases = quick_plan() if args.quick else plan()
     if args.only:
         cases = [c for c in cases if any(t in c.pattern for t in args.only)]
@@ -624,6 +648,8 @@ def main(argv: list[str] | None = None) -> int:
     print(table(results))
     print(f"\n{len(results)} measurements, {rounds} interleaved rounds each, {time.perf_counter() - started:.0f} s; "
           "ratio = naive time / rewrite time (median of the per-pair ratios)")
+    if args.markdown:
+        args.markdown.write_text(markdown(results))
     if args.json:
         args.json.write_text(json.dumps({"generated": generated, "results": results}, indent=2) + "\n")
     return 0
