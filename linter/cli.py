@@ -103,6 +103,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def rule_command(args: argparse.Namespace, out: TextIO) -> int:
     from notrig.rules import BY_CODE, RULES
+    from notrig.rules.measurements import explain, rewrites_of
 
     if args.all:
         rules = list(RULES)
@@ -114,7 +115,7 @@ def rule_command(args: argparse.Namespace, out: TextIO) -> int:
         return EXIT_ERROR
     if args.output_format == "json":
         json.dump([{"code": r.code, "name": r.name, "summary": r.summary, "default": r.default_enabled,
-                    "explanation": r.doc()} for r in rules], out, indent=2)
+                    "explanation": r.doc(), "measured": rewrites_of(r.code)} for r in rules], out, indent=2)
         out.write("\n")
         return EXIT_CLEAN
     for i, r in enumerate(rules):
@@ -125,6 +126,9 @@ def rule_command(args: argparse.Namespace, out: TextIO) -> int:
         if not r.default_enabled:
             out.write("Off by default: enable it with `--extend-select " + r.code + "`.\n\n")
         out.write(r.doc() + "\n")
+        measured = explain(r.code)
+        if measured:
+            out.write("\n" + measured + "\n")
     return EXIT_CLEAN
 
 

@@ -328,7 +328,7 @@ class TrigMultipleOfInverse(RoundTripRule):
 
     code = "NT104"
     name = "trig-multiple-of-inverse"
-    summary = "`sin(acos(c)/2)` → `sqrt((1-c)/2)`, `cos(2*acos(x))` → `2*x*x-1`, …"
+    summary = "`sin(acos(c)/2)` → `sqrt((1-c)/2)`, `cos(2*acos(x))` → `fma(2*x, x, -1)`, …"
     needs = _NEEDS_INVERSE
     _sqrt_1mx2 = "sqrt((1 - $x) * (1 + $x))"
     rewrites = (

@@ -1,0 +1,68 @@
+"""A rule without its verification does not ship: every rewrite has recorded figures.
+
+rules/measured.json is written by scripts/verify; these tests make sure it covers what the
+rules say they do now — a rewrite added or changed without re-running scripts/verify fails
+here — and that users see the figures (`notrig rule CODE`).
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+
+import pytest
+
+from notrig.rules import RULES
+from notrig.rules.measurements import explain, load
+from tools import notrig_command
+from verify import record
+from verify.plan import items
+
+ITEMS = list(items())
+SPEED_CONFIGS = ("g++ -O2", "g++ -O2 -ffast-math", "llvmpipe")
+
+
+def test_every_rewrite_is_measured():
+    recorded = {(r["rule"], r["pattern"], r["template"]): r for r in load()["rewrites"]}
+    missing = [i.key for i in ITEMS if i.key not in recorded]
+    assert not missing, f"no figures for {missing}: run scripts/verify"
+    stale = [k for k in recorded if k not in {i.key for i in ITEMS}]
+    assert not stale, f"figures for rewrites no rule has any more: {stale}"
+    for item in ITEMS:
+        entry = recorded[item.key]
+        assert entry["applicability"] == item.applicability, f"{item.key}: level changed since scripts/verify"
+        assert not entry["identity"].startswith("FAILS"), entry["identity"]
+        for precision in ("float32", "float64"):
+            assert entry["accuracy"][precision]["samples"] >= record.FULL_SAMPLES
+
+
+def test_recorded_with_full_sample():
+    assert load()["generated"]["samples"] >= record.FULL_SAMPLES
+
+
+def test_every_pattern_has_speed_figures():
+    speed = {(s["rule"], s["pattern"], s["config"]) for s in load()["speed"]}
+    missing = sorted({(i.rule, i.pattern, c) for i in ITEMS for c in SPEED_CONFIGS} - speed)
+    assert not missing, f"no speed figure for {missing}: run scripts/verify"
+
+
+def test_every_rule_ran_before_and_after():
+    ran = {r["rule"] for r in load()["runs"]}
+    rules = {r.code for r in RULES if getattr(r, "rewrites", ())}
+    assert rules <= ran, f"not run before/after the fix: {sorted(rules - ran)}"
+
+
+@pytest.mark.parametrize("code", sorted({i.rule for i in ITEMS}))
+def test_rule_command_prints_figures(code):
+    out = subprocess.run(notrig_command() + ["rule", code], capture_output=True, text=True, check=True).stdout
+    assert "## Measured" in out
+    section = explain(code)
+    assert section and section in out
+    assert "float32: naive max" in out and "float64: naive max" in out
+
+
+def test_rule_json_carries_figures():
+    out = subprocess.run(notrig_command() + ["rule", "NT102", "--output-format", "json"],
+                         capture_output=True, text=True, check=True).stdout
+    (entry,) = json.loads(out)
+    assert entry["measured"] and all("accuracy" in m for m in entry["measured"])
