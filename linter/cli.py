@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import difflib
+import importlib
 import json
 import os
 import sys
@@ -13,12 +15,20 @@ from typing import Sequence, TextIO
 
 from notrig import __version__
 
+from . import baseline
 from .config import ConfigError, Settings, SettingsResolver, per_file_ignored, select_codes
 from .files import DiscoveryError, SourceFile, discover
+from .gitdiff import Base, GitError, changed_lines, resolve_base
 from .languages import LANGUAGES
 from .runner import DEFAULT_MAX_FILE_SIZE, CheckOptions, FileResult, run
 
 EXIT_CLEAN, EXIT_FINDINGS, EXIT_ERROR = 0, 1, 2
+# The human formats print a summary after the findings; the others are read by programs.
+HUMAN_FORMATS = ("text", "full", "concise")
+# Module in linter/report/ for each machine-readable format.
+MACHINE_FORMATS = {"json": "json", "json-lines": "json_lines", "sarif": "sarif", "github": "github",
+                   "gitlab": "gitlab", "junit": "junit", "rdjson": "rdjson"}
+OUTPUT_FORMATS = (*HUMAN_FORMATS, *MACHINE_FORMATS)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -59,7 +69,7 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("--select", type=_selectors, help="codes or prefixes to enable (NT, NT1, NT101), comma separated")
     check.add_argument("--ignore", type=_selectors, default=[], help="codes or prefixes to disable")
     check.add_argument("--extend-select", type=_selectors, default=[], help="codes or prefixes to enable on top")
-    check.add_argument("--output-format", choices=("text", "full", "concise", "json"), default="text")
+    check.add_argument("--output-format", choices=OUTPUT_FORMATS, default="text")
     check.add_argument("--statistics", action="store_true", help="count findings per rule")
     check.add_argument("--exit-zero", action="store_true", help="exit 0 even when findings remain")
     check.add_argument("--jobs", "-j", type=int, default=0, help="parallel processes (default: one per core)")
@@ -73,6 +83,12 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("--max-file-size", type=int, default=None, metavar="BYTES",
                        help=f"skip larger files (default {DEFAULT_MAX_FILE_SIZE})")
     check.add_argument("--quiet", "-q", action="store_true", help="print findings only, no summary")
+    check.add_argument("--diff-base", metavar="REV",
+                       help="report only findings on lines changed since git revision REV (and in untracked files)")
+    check.add_argument("--baseline", type=Path, metavar="FILE",
+                       help="do not report the findings recorded in this baseline file")
+    check.add_argument("--write-baseline", type=Path, metavar="FILE",
+                       help="record every current finding in this baseline file and exit 0")
 
     rule = sub.add_parser("rule", help="explain a rule")
     rule.add_argument("code", nargs="?", help="the rule's code, e.g. NT102")
@@ -139,6 +155,12 @@ def check_command(args: argparse.Namespace) -> int:
     paths = args.paths or ["."]
     errors: list[str] = []
     try:
+        base = resolve_base(args.diff_base, Path.cwd()) if args.diff_base else None
+        baselined = baseline.load(args.baseline) if args.baseline else frozenset()
+    except (GitError, baseline.BaselineError) as exc:
+        print(f"notrig: error: {exc}", file=sys.stderr)
+        return EXIT_ERROR
+    try:
         # Validate the command line's selectors now, not only when a file needs them: a typo
         # must fail the run even when no file is found.
         select_codes(known, Settings(), cli_select=args.select, cli_ignore=args.ignore,
@@ -182,6 +204,20 @@ def check_command(args: argparse.Namespace) -> int:
 
     unsafe_any = any(t[2].unsafe_fixes for t in tasks)
     out = sys.stdout
+    if args.write_baseline:
+        try:
+            count = baseline.write(args.write_baseline, results)
+        except baseline.BaselineError as exc:
+            print(f"notrig: error: {exc}", file=sys.stderr)
+            return EXIT_ERROR
+        if not args.quiet:
+            print(f"notrig: wrote {count} finding{'s' if count != 1 else ''} to {args.write_baseline}", file=sys.stderr)
+        return EXIT_ERROR if errors else EXIT_CLEAN
+    try:
+        results = _in_scope(results, args, base, baselined)
+    except GitError as exc:
+        print(f"notrig: error: {exc}", file=sys.stderr)
+        return EXIT_ERROR
     if args.diff:
         changed = _print_diffs(results, out)
         fixed = sum(sum(r.fixed.values()) for r in results)
@@ -197,10 +233,9 @@ def check_command(args: argparse.Namespace) -> int:
         _print_statistics_json(results, out)
     elif args.statistics:
         _print_statistics(results, out, unsafe_any)
-    elif args.output_format == "json":
-        from .report import json as json_report
-
-        json_report.write(results, out)
+    elif args.output_format in MACHINE_FORMATS:
+        module = importlib.import_module(f".report.{MACHINE_FORMATS[args.output_format]}", __package__)
+        module.write(results, out)
     elif args.output_format == "concise":
         from .report import text
 
@@ -214,7 +249,7 @@ def check_command(args: argparse.Namespace) -> int:
         _print_fixes(results, out)
     remaining = sum(len(r.findings) for r in results)
     # After the statistics table too, as ruff does (an empty table prints nothing at all).
-    summary = (remaining > 0 if args.statistics else True) and args.output_format != "json"
+    summary = (remaining > 0 if args.statistics else True) and args.output_format in HUMAN_FORMATS
     if summary and not args.quiet:
         _print_summary(results, out, unsafe_any, args.fix)
     if errors:
@@ -222,6 +257,20 @@ def check_command(args: argparse.Namespace) -> int:
     if remaining and not args.exit_zero:
         return EXIT_FINDINGS
     return EXIT_CLEAN
+
+
+def _in_scope(results: list[FileResult], args: argparse.Namespace, base: Base | None,
+              baselined: frozenset[str]) -> list[FileResult]:
+    """The findings to report: on changed lines only with --diff-base, and not in the baseline.
+    Both filter the report only; --fix has fixed whole files already."""
+    if base is not None:
+        changed = changed_lines(base)
+        results = [dataclasses.replace(r, findings=[f for f in r.findings
+                                                    if changed.touches(r.path, f.location.row, f.end_location.row)])
+                   if r.findings else r for r in results]
+    if args.baseline:
+        results, _ = baseline.without_baselined(results, args.baseline, baselined)
+    return results
 
 
 def _print_diffs(results: list[FileResult], out: TextIO) -> bool:
