@@ -156,3 +156,14 @@ def test_baseline_across_a_git_history_and_with_diff_base(project: Path) -> None
     # more, and the two filters agree.
     assert reported(project, "--diff-base", "main" if "main" in git(project, "branch") else "master") == \
         [("old.c", 10, "NT101")]
+
+
+def test_readme_baseline_example_has_the_written_shape(project: Path) -> None:
+    from tools import REPO
+
+    readme = (REPO / "README.md").read_text(encoding="utf-8")
+    section = readme.split("## Baselines\n", 1)[1].split("\n## ", 1)[0]
+    example = json.loads(section.split("```json\n", 1)[1].split("```", 1)[0])
+    written = json.loads((project / "notrig-baseline.json").read_text())
+    assert set(example) == set(written) and example["notrig-baseline"] == written["notrig-baseline"]
+    assert set(example["findings"][0]) == set(written["findings"][0])
