@@ -154,6 +154,9 @@ def check_command(args: argparse.Namespace) -> int:
     defaults = {r.code for r in RULES if r.default_enabled}
     paths = args.paths or ["."]
     errors: list[str] = []
+    # Paths that could not be checked, as results the machine formats report (SARIF's
+    # notifications, GitHub's ::error): a CI service must not show them as clean.
+    unreachable: list[FileResult] = []
     try:
         base = resolve_base(args.diff_base, Path.cwd()) if args.diff_base else None
         baselined = baseline.load(args.baseline) if args.baseline else frozenset()
@@ -171,6 +174,7 @@ def check_command(args: argparse.Namespace) -> int:
                              cli_extensions=dict(args.extension), extra_exclude=args.exclude):
             if isinstance(item, DiscoveryError):
                 errors.append(f"{item.path}: {item.message}")
+                unreachable.append(FileResult(str(item.path), error=errors[-1]))
             else:
                 files.append(item)
         tasks = []
@@ -201,6 +205,7 @@ def check_command(args: argparse.Namespace) -> int:
         if result.error:
             errors.append(result.error)
             print(f"notrig: error: {result.error}", file=sys.stderr)
+    results = sorted([*results, *unreachable], key=lambda r: r.path)
 
     unsafe_any = any(t[2].unsafe_fixes for t in tasks)
     out = sys.stdout

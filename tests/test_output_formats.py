@@ -391,3 +391,26 @@ def test_machine_formats_print_no_summary_and_use_relative_paths(fmt: str, outpu
     out = outputs[fmt]
     assert "Found " not in out and "fixable with" not in out
     assert str(tree) not in out.replace(tree.as_uri(), "")  # only SARIF's %SRCROOT% names the folder
+
+
+def test_files_not_checked_are_reported_not_passed(tree: Path, tmp_path: Path) -> None:
+    """A path that does not exist (an error) and a binary file (skipped, a warning) show up in
+    SARIF's notifications and as GitHub ::error, so a CI service does not take them for clean."""
+    (tmp_path / "binary.c").write_bytes(b"\x00\x01cos(acos(x))")
+    (tmp_path / "ok.c").write_text(SOURCES["src/clean.c"])
+    sarif = notrig("--output-format", "sarif", "gone.c", "binary.c", "ok.c", cwd=tmp_path)
+    assert sarif.returncode == 2
+    doc = json.loads(sarif.stdout)
+    assert sarif_validator().is_valid(doc)
+    (invocation,) = doc["runs"][0]["invocations"]
+    assert invocation["executionSuccessful"] is False
+    notes = {(n["level"], n["locations"][0]["physicalLocation"]["artifactLocation"]["uri"])
+             for n in invocation["toolExecutionNotifications"]}
+    assert notes == {("error", "gone.c"), ("warning", "binary.c")}
+    github = notrig("--output-format", "github", "gone.c", "ok.c", cwd=tmp_path)
+    assert github.returncode == 2
+    (line,) = command_rows(github.stdout)
+    name, props, message = parse_command(line)
+    assert name == "error" and props["file"] == "gone.c" and "gone.c" in message
+    clean = json.loads(notrig("--output-format", "sarif", "ok.c", cwd=tmp_path).stdout)
+    assert clean["runs"][0]["invocations"][0] == {"executionSuccessful": True, "toolExecutionNotifications": []}

@@ -4,7 +4,7 @@ runner turns into an annotation on the file and line of the pull request.
 Escaping follows the runner's rules (actions/toolkit's command.ts): in the message `%`, CR and
 LF are percent-encoded; in a property value `:` and `,` are too, since they delimit properties.
 GitHub places columns only on a single-line annotation, so a finding that spans lines gets
-`line`/`endLine` and no columns.
+`line`/`endLine` and no columns. A file notrig could not read or write is an `::error`.
 """
 
 from __future__ import annotations
@@ -39,5 +39,7 @@ def command(path: str, f: Finding) -> str:
 def write(results: Iterable[FileResult], out: TextIO) -> None:
     for result in results:
         path = relative(result.path)
+        if result.error:  # a file that could not be read or written must not pass silently
+            out.write(f"::error file={escape_property(path)},title=notrig::{escape_data(result.error)}\n")
         for f in result.findings:
             out.write(command(path, f) + "\n")

@@ -72,7 +72,20 @@ def sarif_fix(path: str, fix: Fix, lines: LineIndex, source: bytes) -> dict[str,
     }
 
 
+def invocation(results: list[FileResult]) -> dict[str, object]:
+    """Files notrig could not read or write (errors) or skipped (warnings), as code scanning
+    shows them: without them an unreadable file would look clean."""
+    notes: list[dict[str, object]] = []
+    for result in results:
+        location = [{"physicalLocation": {"artifactLocation": _artifact(result.path)}}]
+        for level, text in [*(("warning", w) for w in result.warnings),
+                            *((("error", result.error),) if result.error else ())]:
+            notes.append({"level": level, "message": {"text": text}, "locations": location})
+    return {"executionSuccessful": not any(r.error for r in results), "toolExecutionNotifications": notes}
+
+
 def document(results: Iterable[FileResult], rules: Iterable[Rule]) -> dict[str, object]:
+    results = list(results)
     rules = list(rules)
     index = {rule.code: i for i, rule in enumerate(rules)}
     sarif_results: list[dict[str, object]] = []
@@ -107,6 +120,7 @@ def document(results: Iterable[FileResult], rules: Iterable[Rule]) -> dict[str, 
                 "informationUri": INFORMATION_URI,
                 "rules": [rule_descriptor(r) for r in rules],
             }},
+            "invocations": [invocation(results)],
             "originalUriBaseIds": {SRCROOT: {"uri": directory_uri()}},
             "columnKind": "unicodeCodePoints",
             "results": sarif_results,
