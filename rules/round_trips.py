@@ -19,10 +19,11 @@ _EXACT = "the identity holds wherever the original is finite, and the rewrite ha
 _DOMAIN = "the identity holds on [-1, 1], where the original is finite, and the rewrite is at least as accurate (measured)"
 _ATAN_OVERFLOW = "x*x overflows for |x| > 1.8e19 in float32, where the original gives ±1 or 0"
 _HYPOT = "hypot does not overflow: equal for every finite x, and at least as accurate (measured)"
-_ATAN_ROUNDING = ("hypot does not overflow, but in float64 the rewrite is within 1.4 ulp where the original is "
-                  "within 1.13 (measured): a finite result may change in its last bit")
-_SIN_ATAN_ACCURACY = ("glibc's atan and sin are nearly correctly rounded, and sin is flat where atan saturates: "
-                      "the original stays within 1.13-1.45 ulp, the rewrite's three roundings reach 1.4-1.9 ulp")
+_ATAN_ROUNDING = ("hypot does not overflow, but in float64 the rewrite is within 1.39 ulp (mean 0.19) where the "
+                  "original is within 1.33 (mean 0.15), measured: a finite result may change in its last bit")
+_SIN_ATAN_ACCURACY = ("atan and sin are nearly correctly rounded, and sin is flat where atan saturates: the original "
+                      "stays within 1.94 ulp (float32) and 1.33 (float64); with inversesqrt the rewrite reaches "
+                      "2.14 and 2.48, with hypot 1.46 and 1.39 (measured, 10^5 inputs)")
 _POLE = ("at the pole (x = 0 for acos, x = ±1 for asin) the original is a huge finite number "
          "(tan of π/2 rounded), the rewrite ±inf")
 
@@ -146,9 +147,10 @@ class TrigInverseCofunction(RoundTripRule):
     forms with `inversesqrt` (shaders): `x*x` overflows for |x| > 1.8e19 in float32, giving 0
     where the original gives ±1. With `hypot` (C, C++, CUDA) nothing overflows: `1 / hypot(1, x)`
     is safe; `x / hypot(1, x)` stays unsafe because `sin(atan(x))` is the one round trip the
-    naive form already computes well (within 1.13 ulp in float64, measured: glibc's atan and sin
-    are nearly correctly rounded and sin is flat where atan saturates), and the rewrite's three
-    roundings reach 1.4 ulp.
+    naive form already computes well (within 1.33 ulp in float64, measured: atan and sin are
+    nearly correctly rounded and sin is flat where atan saturates), and the rewrite's roundings
+    reach 1.39 ulp (mean 0.19 against 0.15). In float32 the hypot form is the more accurate
+    (1.46 against 1.94 ulp).
     """
 
     code = "NT102"
@@ -324,6 +326,10 @@ class TrigMultipleOfInverse(RoundTripRule):
     would turn float code into double in C. Unsafe for the atan forms: `x*x` overflows for
     |x| > 1.8e19 in float32 (`cos(2*atan(x))` becomes inf/inf = NaN), and `tan(2*atan(x))`
     has a pole at x = ±1 where the original is finite.
+
+    Measured against the catalog: the half angles' 0.85 ulp is reproduced (0.85 float32); the
+    naive `cos(acos(c)/2)` measures 4.3e3 ulp here, not 438, because the sample reaches within
+    eps/2 of c = -1, where `acos(c)/2` is π/2 minus almost nothing and the cosine cancels.
     """
 
     code = "NT104"

@@ -56,9 +56,17 @@ def accuracy_of(pairs: Iterable[tuple[str, str]], n: int, jobs: int = 2) -> dict
 
 
 def record(n: int = FULL_SAMPLES, speed: list[dict] | None = None, runs: list[dict] | None = None,
-           jobs: int = 2) -> dict:
+           jobs: int = 2, previous: dict | None = None) -> dict:
+    """All figures; with `previous`, accuracy already recorded at n inputs is kept, not re-measured."""
     plan = list(items())
-    accuracy = accuracy_of([(i.pattern, i.template) for i in plan] + [(c.pattern, c.template) for c in REJECTED], n, jobs)
+    pairs = [(i.pattern, i.template) for i in plan] + [(c.pattern, c.template) for c in REJECTED]
+    accuracy: dict[tuple[str, str], dict] = {}
+    if previous and previous.get("generated", {}).get("samples") == n:
+        for entry in previous.get("rewrites", []) + previous.get("rejected", []):
+            accuracy[(entry["pattern"], entry["template"])] = entry["accuracy"]
+    todo = [p for p in pairs if p not in accuracy]
+    if todo:
+        accuracy.update(accuracy_of(todo, n, jobs))
     rewrites = []
     for item in plan:
         proof = prove(Expression.parse(item.pattern), Expression.parse(item.template), item.domain)
