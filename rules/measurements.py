@@ -41,8 +41,8 @@ def number(value: float | str) -> str:
     if value == "inf" or value == 0:
         return str(value)
     value = float(value)
-    if value >= 1e4:
-        return f"{value:.1e}".replace("e+0", "e").replace("e+", "e")
+    if value >= 1000:
+        return f"{value:.2g}".replace("e+0", "e").replace("e+", "e")
     return f"{value:.3g}"
 
 
@@ -77,7 +77,7 @@ def explain(code: str) -> str:
             seen_speed.add(r["pattern"])
             speed = speed_of(code, r["pattern"])
             if speed:
-                lines.append(f"    speed: {speed_text(speed)}")
+                lines.append(f"    speed, as written in each language: {speed_text(speed)}")
     runs = runs_of(code)
     if runs:
         lines += ["", "Fixtures compiled and run before and after `notrig check --fix --unsafe-fixes`:"]
