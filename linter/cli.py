@@ -13,6 +13,7 @@ from typing import Sequence, TextIO
 
 from notrig import __version__
 
+from .cache import Cache, default_directory
 from .config import ConfigError, Settings, SettingsResolver, per_file_ignored, select_codes
 from .files import DiscoveryError, SourceFile, discover
 from .languages import LANGUAGES
@@ -64,6 +65,8 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("--exit-zero", action="store_true", help="exit 0 even when findings remain")
     check.add_argument("--jobs", "-j", type=int, default=0, help="parallel processes (default: one per core)")
     check.add_argument("--no-cache", action="store_true", help="do not read or write the cache")
+    check.add_argument("--cache-dir", type=Path, metavar="DIR",
+                       help="where the cache lives (default: .notrig_cache in the project root, or $NOTRIG_CACHE_DIR)")
     check.add_argument("--config", type=Path, help="use this configuration file for every path")
     check.add_argument("--force-exclude", action="store_true", help="apply excludes to paths given explicitly too")
     check.add_argument("--exclude", type=lambda s: [p for p in s.split(",") if p], default=[],
@@ -170,7 +173,8 @@ def check_command(args: argparse.Namespace) -> int:
         return EXIT_ERROR
 
     jobs = args.jobs if args.jobs > 0 else (os.cpu_count() or 1)
-    results = sorted(run(tasks, jobs), key=lambda r: r.path)
+    cache = None if args.no_cache or not tasks else _open_cache(args.cache_dir, resolver)
+    results = sorted(run(tasks, jobs, cache), key=lambda r: r.path)
     for message in errors:
         print(f"notrig: error: {message}", file=sys.stderr)
     for result in results:
@@ -222,6 +226,19 @@ def check_command(args: argparse.Namespace) -> int:
     if remaining and not args.exit_zero:
         return EXIT_FINDINGS
     return EXIT_CLEAN
+
+
+def _open_cache(directory: Path | None, resolver: SettingsResolver) -> Cache | None:
+    """The run's cache; without one (it cannot be created) the run goes on uncached."""
+    if directory is None:
+        # The project root, as ruff has it: where the configuration that governs the working
+        # directory lives, else the working directory itself.
+        directory = default_directory(resolver.for_directory(Path.cwd()).root or Path.cwd())
+    try:
+        return Cache.open(directory)
+    except OSError as exc:
+        print(f"notrig: warning: cache disabled: cannot create {directory}: {exc.strerror or exc}", file=sys.stderr)
+        return None
 
 
 def _print_diffs(results: list[FileResult], out: TextIO) -> bool:

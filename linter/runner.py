@@ -12,13 +12,14 @@ import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import lru_cache, partial
 from pathlib import Path
 from typing import Iterable, Iterator, Sequence
 
 from tree_sitter import Tree
 
 from . import suppress
+from .cache import Cache, CachedAnalysis
 from .config import DEFAULT_MAX_FILE_SIZE
 from .fixes import Fix, WriteError, apply_edits, choose, write_atomically
 from .languages import LANGUAGES, Language
@@ -206,33 +207,57 @@ def _without_breaking_fixes(src: bytes, taken: list[Fix], by_fix: dict[int, Find
     return good, new
 
 
-def check_file(path: str, language_name: str, options: CheckOptions) -> FileResult:
-    """Read, check and (with options.fix) fix one file. Never raises for a bad file."""
+def check_file(path: str, language_name: str, options: CheckOptions, cache: Cache | None = None) -> FileResult:
+    """Read, check and (with options.fix) fix one file. Never raises for a bad file.
+
+    With a cache, a file whose bytes were checked before under the same rules is not checked
+    again, except under --fix when that check found something (there is something to fix)."""
     result = FileResult(path, unsafe_fixes=options.unsafe_fixes)
-    language = LANGUAGES[language_name]
+    raw = _read(path, options, result)
+    if raw is None:
+        return result
+    key = None
+    if cache is not None:
+        key = cache.key(path, language_name, options.enabled, raw)
+        hit = cache.load(key)
+        if hit is not None and not (options.fix and hit.findings):
+            return _restored(result, hit, raw)
+    internal_errors = _check_bytes(raw, LANGUAGES[language_name], options, result)
+    if cache is not None and key is not None and _cacheable(result, options, internal_errors):
+        cache.store(key, CachedAnalysis(result.findings, result.warnings, parsed=result.source != b""))
+    return result
+
+
+def _read(path: str, options: CheckOptions, result: FileResult) -> bytes | None:
+    """The file's bytes, or None (with a warning or error in `result`) when it is not checked."""
     try:
         size = os.stat(path).st_size
         if size > options.max_file_size:
             result.warnings.append(
                 f"{path}: skipped: {size / 2**20:.1f} MiB is over the maximum file size "
                 f"({options.max_file_size / 2**20:.1f} MiB, --max-file-size)")
-            return result
+            return None
         with open(path, "rb") as handle:  # not pathlib: its objects cost more than the read
-            raw = handle.read()
+            return handle.read()
     except OSError as exc:
         result.error = f"{path}: cannot read: {exc.strerror or exc}"
-        return result
+        return None
+
+
+def _check_bytes(raw: bytes, language: Language, options: CheckOptions, result: FileResult) -> list[str]:
+    """Check (and fix) the file's bytes into `result`; the rules' internal errors."""
+    path = result.path
     encoding = detect_encoding(raw)
     if encoding.codec is None and b"\x00" in raw[:8192]:
         result.warnings.append(f"{path}: skipped: binary file (NUL bytes)")
-        return result
+        return []
     try:
         src = encoding.decode(raw)
     except UnicodeDecodeError:
         result.warnings.append(f"{path}: skipped: not valid {encoding.codec}")
-        return result
+        return []
     if not _wanted(src, prefilter(options.enabled)) and _SUPPRESSION_MARK not in src:
-        return result
+        return []
     try:
         src.decode("utf-8")
     except UnicodeDecodeError:
@@ -253,27 +278,47 @@ def check_file(path: str, language_name: str, options: CheckOptions) -> FileResu
         analysis = analyze(src, language, options.enabled, path)
     except RecursionError:
         result.error = f"{path}: internal error: nesting too deep to check"
-        return result
+        return []
     result.findings = analysis.findings
     result.warnings.extend(analysis.internal_errors)
     result.source = src
+    return analysis.internal_errors
+
+
+def _cacheable(result: FileResult, options: CheckOptions, internal_errors: list[str]) -> bool:
+    """Whether `result` is what checking the bytes as read gives, every time.
+
+    Not an error (a failed write, nesting too deep for this process's stack) nor a rule's
+    internal error; under --fix only a file found clean, which a check would find clean too."""
+    if result.error is not None or internal_errors:
+        return False
+    if options.fix:
+        return not result.findings and not result.fixed and result.original is None
+    return True
+
+
+def _restored(result: FileResult, hit: CachedAnalysis, raw: bytes) -> FileResult:
+    result.findings = list(hit.findings)
+    result.warnings = list(hit.warnings)
+    if hit.parsed:
+        result.source = detect_encoding(raw).decode(raw)
     return result
 
 
-def _check_task(task: tuple[str, str, CheckOptions]) -> FileResult:
-    return check_file(*task)
+def _check_task(task: tuple[str, str, CheckOptions], cache: Cache | None = None) -> FileResult:
+    return check_file(*task, cache=cache)
 
 
-def run(tasks: Sequence[tuple[str, str, CheckOptions]], jobs: int) -> Iterator[FileResult]:
+def run(tasks: Sequence[tuple[str, str, CheckOptions]], jobs: int, cache: Cache | None = None) -> Iterator[FileResult]:
     """Check files, in parallel when there are enough of them to pay for the workers."""
     if jobs <= 1 or len(tasks) < 8:
         for task in tasks:
-            yield _check_task(task)
+            yield _check_task(task, cache)
         return
     context = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
     with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
         chunk = max(1, min(64, len(tasks) // (jobs * 8)))
-        yield from pool.map(_check_task, tasks, chunksize=chunk)
+        yield from pool.map(partial(_check_task, cache=cache), tasks, chunksize=chunk)
 
 
 def iter_results(results: Iterable[FileResult]) -> list[FileResult]:
