@@ -218,14 +218,23 @@ def check_file(path: str, language_name: str, options: CheckOptions, cache: Cach
         return result
     key = None
     if cache is not None:
-        key = cache.key(path, language_name, options.enabled, raw)
-        hit = cache.load(key)
-        if hit is not None and not (options.fix and hit.findings):
+        key, hit = _lookup(cache, path, language_name, options, raw)
+        if hit is not None:
             return _restored(result, hit, raw)
     internal_errors = _check_bytes(raw, LANGUAGES[language_name], options, result)
     if cache is not None and key is not None and _cacheable(result, options, internal_errors):
         cache.store(key, CachedAnalysis(result.findings, result.warnings, parsed=result.source != b""))
     return result
+
+
+def _lookup(cache: Cache, path: str, language_name: str, options: CheckOptions,
+            raw: bytes) -> tuple[str, CachedAnalysis | None]:
+    """The file's key, and its entry when it can stand for checking the file now."""
+    key = cache.key(path, language_name, options.enabled, raw)
+    hit = cache.load(key)
+    if hit is not None and options.fix and hit.findings:
+        hit = None  # there is something to fix, which the cache cannot do
+    return key, hit
 
 
 def _read(path: str, options: CheckOptions, result: FileResult) -> bytes | None:
@@ -309,8 +318,30 @@ def _check_task(task: tuple[str, str, CheckOptions], cache: Cache | None = None)
     return check_file(*task, cache=cache)
 
 
+def cached_result(path: str, language_name: str, options: CheckOptions, cache: Cache) -> FileResult | None:
+    """The file's result from the cache, or None when it has to be checked."""
+    result = FileResult(path, unsafe_fixes=options.unsafe_fixes)
+    raw = _read(path, options, result)
+    if raw is None:
+        return None  # let check_file report it, as it does without a cache
+    _, hit = _lookup(cache, path, language_name, options, raw)
+    return None if hit is None else _restored(result, hit, raw)
+
+
 def run(tasks: Sequence[tuple[str, str, CheckOptions]], jobs: int, cache: Cache | None = None) -> Iterator[FileResult]:
-    """Check files, in parallel when there are enough of them to pay for the workers."""
+    """Check files, in parallel when there are enough of them to pay for the workers.
+
+    Cache hits are served here, before any worker starts: a hit costs a read and a hash, less
+    than sending the task to a worker and its result back."""
+    if cache is not None and jobs > 1 and len(tasks) >= 8:
+        misses = []
+        for task in tasks:
+            hit = cached_result(*task, cache)
+            if hit is None:
+                misses.append(task)
+            else:
+                yield hit
+        tasks = misses
     if jobs <= 1 or len(tasks) < 8:
         for task in tasks:
             yield _check_task(task, cache)
