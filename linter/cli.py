@@ -77,6 +77,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help=f"skip larger files (default {DEFAULT_MAX_FILE_SIZE})")
     check.add_argument("--quiet", "-q", action="store_true", help="print findings only, no summary")
 
+    sub.add_parser("server", help="run the language server for editors (LSP over stdio; needs notrig[lsp])")
+
     rule = sub.add_parser("rule", help="explain a rule")
     rule.add_argument("code", nargs="?", help="the rule's code, e.g. NT102")
     rule.add_argument("--all", action="store_true", help="every rule")
@@ -92,6 +94,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return check_command(args)
         if args.command == "rule":
             return rule_command(args, sys.stdout)
+        if args.command == "server":
+            return server_command()
     except BrokenPipeError:
         return EXIT_CLEAN
     except KeyboardInterrupt:
@@ -99,6 +103,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
     parser.print_help(sys.stderr)
     return EXIT_ERROR
+
+
+# --- server -------------------------------------------------------------------------------------
+
+
+def server_command() -> int:
+    try:
+        from .server import main as serve
+    except ModuleNotFoundError as exc:
+        if exc.name not in ("pygls", "lsprotocol") and not str(exc.name).startswith(("pygls.", "lsprotocol.")):
+            raise
+        print("notrig: error: the language server needs pygls 2, which is not installed: "
+              "pip install 'notrig[lsp]'", file=sys.stderr)
+        return EXIT_ERROR
+    return serve()
 
 
 # --- rule ---------------------------------------------------------------------------------------
