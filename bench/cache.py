@@ -6,6 +6,8 @@ Prints, side by side from one run, the median seconds of:
                     every file, because entries are keyed by the file's content)
     discover        notrig's own discovery of the same paths, in this process (walk, excludes,
                     configuration): work a warm run does before it reads anything
+    find+read       discover, then read every file found: the floor under a warm run, which must
+                    find the files before it can read them
     no cache        `notrig check --no-cache`
     cold cache      `notrig check --cache-dir EMPTY`: a first run, which also writes every entry
     warm cache      the same command again: a second run over the unchanged tree
@@ -36,13 +38,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from throughput import Corpus, Mode, build_corpus, ensure_default_roots, notrig_command, read_all  # noqa: E402
 
 
-def discover_all(roots: tuple[Path, ...]) -> int:
+def discover_all(roots: tuple[Path, ...]) -> tuple[str, ...]:
     from notrig.linter.config import SettingsResolver
     from notrig.linter.files import SourceFile, discover
     from notrig.rules import RULES
 
     resolver = SettingsResolver([rule.code for rule in RULES])
-    return sum(isinstance(item, SourceFile) for item in discover([str(r) for r in roots], resolver))
+    return tuple(str(item.path) for item in discover([str(r) for r in roots], resolver) if isinstance(item, SourceFile))
 
 
 def run_notrig(command: list[str], roots: tuple[Path, ...], jobs: int, cache: list[str]) -> tuple[float, str]:
@@ -59,7 +61,7 @@ def measure(corpus: Corpus, jobs: int, rounds: int) -> tuple[list[Mode], bool]:
     command = notrig_command()
     if command is None:
         sys.exit("the notrig console script is not installed (pip install -e .)")
-    read, discover, uncached = Mode("read"), Mode("discover"), Mode("no cache")
+    read, discover, find_read, uncached = Mode("read"), Mode("discover"), Mode("find+read"), Mode("no cache")
     cold, warm = Mode("cold cache"), Mode("warm cache")
     identical = True
     for number in range(1, rounds + 1):
@@ -70,6 +72,9 @@ def measure(corpus: Corpus, jobs: int, rounds: int) -> tuple[list[Mode], bool]:
         start = time.perf_counter()
         discover_all(corpus.roots)
         discover.seconds.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        read_all(discover_all(corpus.roots))
+        find_read.seconds.append(time.perf_counter() - start)
         seconds, expected = run_notrig(command, corpus.roots, jobs, ["--no-cache"])
         uncached.seconds.append(seconds)
         directory = tempfile.mkdtemp(prefix="notrig-bench-cache-")
@@ -80,7 +85,7 @@ def measure(corpus: Corpus, jobs: int, rounds: int) -> tuple[list[Mode], bool]:
                 identical = identical and output == expected
         finally:
             shutil.rmtree(directory, ignore_errors=True)
-    return [read, discover, uncached, cold, warm], identical
+    return [read, discover, find_read, uncached, cold, warm], identical
 
 
 def print_report(corpus: Corpus, modes: list[Mode], identical: bool, jobs: int, rounds: int) -> None:
@@ -95,8 +100,8 @@ def print_report(corpus: Corpus, modes: list[Mode], identical: bool, jobs: int, 
         seconds = by_name[mode.name]
         print(f"{mode.name:<12} {seconds:9.3f} {seconds / by_name['read']:8.2f}")
     print()
-    for top, base in (("warm cache", "read"), ("cold cache", "warm cache"), ("no cache", "warm cache"),
-                      ("cold cache", "no cache"), ("warm cache", "discover")):
+    for top, base in (("warm cache", "read"), ("warm cache", "find+read"), ("cold cache", "warm cache"),
+                      ("no cache", "warm cache"), ("cold cache", "no cache")):
         print(f"{top} / {base:<12} {by_name[top] / by_name[base]:6.2f}")
 
 

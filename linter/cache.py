@@ -29,7 +29,6 @@ import os
 import tempfile
 from dataclasses import dataclass, field
 from functools import lru_cache
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -76,6 +75,8 @@ def engine_fingerprint() -> str:
 
 def fingerprint(folders: list[Path]) -> str:
     """The version, the grammar versions and every Python source under `folders`."""
+    from importlib import metadata  # slow to import, and only a run with a cache needs it
+
     digest = hashlib.sha256(f"notrig {__version__} format {FORMAT}\n".encode())
     for name in _GRAMMARS:
         try:
