@@ -107,10 +107,9 @@ class Cache:
         return Cache(directory, engine_fingerprint())
 
     def key(self, path: str, language: str, enabled: frozenset[str], raw: bytes) -> str:
-        digest = hashlib.sha256(self.engine.encode())
-        # NUL separates the parts: no path, language or code contains one.
-        digest.update(b"\0".join([path.encode("utf-8", "surrogateescape"), language.encode(),
-                                  ",".join(sorted(enabled)).encode(), b""]))
+        digest = _prefix(self.engine, language, enabled).copy()
+        # NUL ends each part: no path, language or code contains one, so no two keys' parts blur.
+        digest.update(path.encode("utf-8", "surrogateescape") + b"\0")
         digest.update(raw)
         return digest.hexdigest()
 
@@ -133,14 +132,30 @@ class Cache:
         """Record an entry; failing to is no error (the cache only saves time)."""
         entry = self._entry(key)
         try:
-            os.makedirs(os.path.dirname(entry), exist_ok=True)
-            if analysis.clean:
-                # Created, not written: an empty file cannot be half there.
-                os.close(os.open(f"{entry}.clean", os.O_WRONLY | os.O_CREAT, 0o644))
-            else:
-                _write_atomically(Path(f"{entry}.json"), json.dumps(_encode(analysis)).encode())
+            try:
+                self._write(entry, analysis)
+            except FileNotFoundError:  # the entry's folder is new: make it only then, not per file
+                os.makedirs(os.path.dirname(entry), exist_ok=True)
+                self._write(entry, analysis)
         except OSError:
             pass
+
+    @staticmethod
+    def _write(entry: str, analysis: CachedAnalysis) -> None:
+        if analysis.clean:
+            # Created, not written: an empty file cannot be half there.
+            os.close(os.open(f"{entry}.clean", os.O_WRONLY | os.O_CREAT, 0o644))
+        else:
+            _write_atomically(Path(f"{entry}.json"), json.dumps(_encode(analysis)).encode())
+
+
+@lru_cache(maxsize=256)
+def _prefix(engine: str, language: str, enabled: frozenset[str]) -> Any:
+    """The key's hash state after the parts shared by every file of a language and selection
+    (computed once, copied per file)."""
+    digest = hashlib.sha256(engine.encode() + b"\0")
+    digest.update(language.encode() + b"\0" + ",".join(sorted(enabled)).encode() + b"\0")
+    return digest
 
 
 def default_directory(project_root: Path) -> Path:

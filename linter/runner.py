@@ -240,14 +240,17 @@ def _lookup(cache: Cache, path: str, language_name: str, options: CheckOptions,
 def _read(path: str, options: CheckOptions, result: FileResult) -> bytes | None:
     """The file's bytes, or None (with a warning or error in `result`) when it is not checked."""
     try:
-        size = os.stat(path).st_size
-        if size > options.max_file_size:
-            result.warnings.append(
-                f"{path}: skipped: {size / 2**20:.1f} MiB is over the maximum file size "
-                f"({options.max_file_size / 2**20:.1f} MiB, --max-file-size)")
-            return None
         with open(path, "rb") as handle:  # not pathlib: its objects cost more than the read
-            return handle.read()
+            # At most one byte over the limit, and no stat beforehand: a stat per file costs a
+            # warm cached run a tenth of its time, and only an oversized file needs its size.
+            raw = handle.read(options.max_file_size + 1)
+            if len(raw) <= options.max_file_size:
+                return raw
+            size = os.fstat(handle.fileno()).st_size
+        result.warnings.append(
+            f"{path}: skipped: {size / 2**20:.1f} MiB is over the maximum file size "
+            f"({options.max_file_size / 2**20:.1f} MiB, --max-file-size)")
+        return None
     except OSError as exc:
         result.error = f"{path}: cannot read: {exc.strerror or exc}"
         return None

@@ -443,7 +443,7 @@ def test_jobs_2_fixes_like_jobs_1(tmp_path: Path) -> None:
             (tree / f"f{i:02d}.c").write_text(SMELLS)
         proc = notrig("check", "--fix", "--jobs", jobs, ".", cwd=tree)
         assert "Found 80 errors (40 fixed, 40 remaining)." in proc.stdout
-        assert all(p.read_text() == SAFE_FIXED for p in tree.iterdir())
+        assert all(p.read_text() == SAFE_FIXED for p in tree.glob("*.c"))  # .notrig_cache is there too
 
 
 # --- notrig rule ----------------------------------------------------------------------------------
