@@ -331,20 +331,36 @@ def cached_result(path: str, language_name: str, options: CheckOptions, cache: C
     return None if hit is None else _restored(result, hit, raw)
 
 
+_PROBE = 64  # files looked up before deciding that the cache is cold
+
+
+def _serve_hits(tasks: Sequence[tuple[str, str, CheckOptions]],
+                cache: Cache) -> tuple[list[FileResult], Sequence[tuple[str, str, CheckOptions]]]:
+    """The cache hits, served in this process, and the tasks left for the workers.
+
+    When most of the first files miss, the cache is cold (a first run, a new selection): the
+    lookups stop, and the workers look up the rest themselves rather than read every file twice."""
+    hits: list[FileResult] = []
+    misses: list[tuple[str, str, CheckOptions]] = []
+    for index, task in enumerate(tasks):
+        if index == _PROBE and len(misses) > _PROBE // 2:
+            return hits, [*misses, *tasks[index:]]
+        hit = cached_result(*task, cache)
+        if hit is None:
+            misses.append(task)
+        else:
+            hits.append(hit)
+    return hits, misses
+
+
 def run(tasks: Sequence[tuple[str, str, CheckOptions]], jobs: int, cache: Cache | None = None) -> Iterator[FileResult]:
     """Check files, in parallel when there are enough of them to pay for the workers.
 
     Cache hits are served here, before any worker starts: a hit costs a read and a hash, less
     than sending the task to a worker and its result back."""
     if cache is not None and jobs > 1 and len(tasks) >= 8:
-        misses = []
-        for task in tasks:
-            hit = cached_result(*task, cache)
-            if hit is None:
-                misses.append(task)
-            else:
-                yield hit
-        tasks = misses
+        hits, tasks = _serve_hits(tasks, cache)
+        yield from hits
     if jobs <= 1 or len(tasks) < 8:
         for task in tasks:
             yield _check_task(task, cache)

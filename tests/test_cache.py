@@ -229,3 +229,26 @@ def test_the_engine_fingerprint_follows_the_rule_sources(tmp_path: Path) -> None
     assert fingerprint([tmp_path]) == before
     rule.write_text("CODE = 'NT102'\n")
     assert fingerprint([tmp_path]) != before
+
+
+def test_the_runner_gives_the_same_results_cold_warm_and_partly_warm(tmp_path: Path) -> None:
+    from notrig.linter.runner import CheckOptions, run
+
+    files = []
+    for i in range(100):  # more than the runner probes before it calls a cache cold
+        path = tmp_path / f"f{i:03d}.c"
+        path.write_text(SMELLY if i % 3 == 0 else CLEAN)
+        files.append(path)
+    tasks = [(str(p), "c", CheckOptions(DEFAULT)) for p in files]
+
+    def results(cache: Cache | None) -> list[object]:
+        return sorted(run(tasks, 2, cache), key=lambda r: r.path)
+
+    cache = Cache.open(tmp_path / "cache")
+    assert results(cache) == results(None)  # cold: the workers look up and store
+    assert len(entries(tmp_path / "cache")) == 100
+    assert results(cache) == results(None)  # warm: every hit served before any worker
+    for path in files[:80]:  # most of the probed files now miss: the rest go to the workers
+        path.write_text(path.read_text() + "float h(float x) { return sinf(asinf(x)); }\n")
+    assert results(cache) == results(None)
+    assert len(entries(tmp_path / "cache")) == 180
