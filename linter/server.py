@@ -28,7 +28,7 @@ from .fixes import Applicability
 from .languages import LANGUAGES, Language, language_for_path
 from .report.json import rule_url
 from .rule import Finding
-from .runner import analyze
+from .runner import CheckOptions, FileResult, analyze, fix_source
 
 SOURCE = "notrig"
 log = logging.getLogger(__name__)
@@ -75,6 +75,10 @@ class BufferCheck:
     src: bytes
     findings: list[Finding]
     positions: Positions
+    # What `--fix` needs to fix the buffer the way `notrig check --fix` would fix the file.
+    language: Language | None = None
+    enabled: frozenset[str] = frozenset()
+    unsafe_fixes: bool = False
 
 
 # The LSP's language ids for a buffer whose name says nothing (an untitled one).
@@ -114,7 +118,7 @@ def check_buffer(uri: str, version: int | None, text: str, language_id: str | No
     analysis = analyze(src, language, enabled, str(path or uri))
     for message in analysis.internal_errors:
         log.warning(message)
-    return BufferCheck(uri, version, src, analysis.findings, positions)
+    return BufferCheck(uri, version, src, analysis.findings, positions, language, enabled, bool(settings.unsafe_fixes))
 
 
 def diagnostic(check: BufferCheck, finding: Finding) -> types.Diagnostic:
@@ -151,6 +155,34 @@ def code_actions(check: BufferCheck, wanted: types.Range) -> list[types.CodeActi
             is_preferred=fix.applicability is Applicability.SAFE,
         ))
     return actions
+
+
+FIX_ALL = f"{types.CodeActionKind.SourceFixAll.value}.notrig"
+
+
+def fix_all_action(check: BufferCheck) -> types.CodeAction | None:
+    """One edit making every fix `notrig check --fix` would make (with the configuration's
+    `unsafe-fixes`), pass after pass, as the command does; None when there is none."""
+    if check.language is None or not any(
+            f.fix is not None and f.fix.edits and f.fix.applicability.applies(check.unsafe_fixes) for f in check.findings):
+        return None
+    label = check.uri
+    options = CheckOptions(check.enabled, fix=True, unsafe_fixes=check.unsafe_fixes, write=False)
+    new, _ = fix_source(check.src, check.language, options, label, FileResult(label))
+    if new == check.src:
+        return None
+    whole = check.positions.range(0, len(check.src))
+    level = "safe and unsafe" if check.unsafe_fixes else "safe"
+    return types.CodeAction(
+        title=f"Fix all {level} notrig findings",
+        kind=FIX_ALL,
+        edit=types.WorkspaceEdit(changes={check.uri: [types.TextEdit(whole, new.decode("utf-8", "surrogateescape"))]}),
+    )
+
+
+def wants(only: Sequence[str] | None, kind: str) -> bool:
+    """Whether a code action request restricted to the kinds `only` asks for `kind`."""
+    return only is None or any(kind == k or kind.startswith(f"{k}.") for k in only)
 
 
 def _newlines(content: str, crlf: bool) -> str:
@@ -226,10 +258,15 @@ def build_server() -> NotrigServer:
         ls.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=params.text_document.uri, diagnostics=[]))
 
     @server.feature(types.TEXT_DOCUMENT_CODE_ACTION,
-                    types.CodeActionOptions(code_action_kinds=[types.CodeActionKind.QuickFix]))
+                    types.CodeActionOptions(code_action_kinds=[types.CodeActionKind.QuickFix, FIX_ALL]))
     def code_action(ls: NotrigServer, params: types.CodeActionParams) -> list[types.CodeAction]:
         check = ls.current(params.text_document.uri)
-        return code_actions(check, params.range) if check is not None else []
+        if check is None:
+            return []
+        only = [str(getattr(k, "value", k)) for k in params.context.only] if params.context.only else None
+        actions = code_actions(check, params.range) if wants(only, types.CodeActionKind.QuickFix.value) else []
+        fix_all = fix_all_action(check) if wants(only, FIX_ALL) else None
+        return actions + ([fix_all] if fix_all is not None else [])
 
     return server
 

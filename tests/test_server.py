@@ -48,11 +48,17 @@ async def change_document(client: LanguageClient, path: Path, text: str, version
     return await diagnostics_of(client, path)
 
 
-async def actions_for(client: LanguageClient, path: Path, diagnostic: types.Diagnostic) -> list[types.CodeAction]:
+async def code_actions(client: LanguageClient, path: Path, where: types.Range,
+                       only: list[str] | None = None) -> list[types.CodeAction]:
     result = await client.text_document_code_action_async(types.CodeActionParams(
-        text_document=types.TextDocumentIdentifier(path.as_uri()), range=diagnostic.range,
-        context=types.CodeActionContext(diagnostics=[diagnostic])))
+        text_document=types.TextDocumentIdentifier(path.as_uri()), range=where,
+        context=types.CodeActionContext(diagnostics=[], only=only)))
     return [a for a in result or [] if isinstance(a, types.CodeAction)]
+
+
+async def actions_for(client: LanguageClient, path: Path, diagnostic: types.Diagnostic) -> list[types.CodeAction]:
+    """The quick fixes offered for one diagnostic."""
+    return [a for a in await code_actions(client, path, diagnostic.range) if a.kind == types.CodeActionKind.QuickFix]
 
 
 def offset_of(text: str, position: types.Position) -> int:
@@ -159,6 +165,30 @@ async def test_an_unused_suppression_is_greyed_out_and_closing_clears(client: La
     assert diagnostic.code == "NT900" and list(diagnostic.tags or ()) == [types.DiagnosticTag.Unnecessary]
     client.text_document_did_close(types.DidCloseTextDocumentParams(types.TextDocumentIdentifier(path.as_uri())))
     assert await diagnostics_of(client, path) == []
+
+
+@pytest.mark.asyncio
+async def test_fix_all_does_what_fix_does_on_the_file(client: LanguageClient, tmp_path: Path) -> None:
+    path = tmp_path / "g.c"
+    text = ("#include <math.h>\n"
+            "float f(float x) { return cosf(acosf(x)); }\n"
+            "float g(float c)\n{\n    float a = acosf(c);\n    return sinf(a) + sinf(acosf(c) / 2);\n}\n"
+            "double h(double x) { return sin(atan(x)); }\n")
+    assert len(await open_document(client, path, text)) == 4
+    whole = types.Range(types.Position(0, 0), types.Position(0, 0))
+    (fix_all,) = await code_actions(client, path, whole, only=[types.CodeActionKind.SourceFixAll])
+    assert fix_all.kind == "source.fixAll.notrig" and fix_all.title == "Fix all safe notrig findings"
+    assert fix_all.edit is not None and fix_all.edit.changes is not None
+    fixed = apply(text, fix_all.edit.changes[path.as_uri()])
+    on_disk = tmp_path / "on_disk" / "g.c"
+    on_disk.parent.mkdir()
+    on_disk.write_text(text)
+    subprocess.run([sys.executable, "-c", "import sys; from notrig.linter.cli import main; sys.exit(main(sys.argv[1:]))",
+                    "check", "--no-cache", "--fix", "--exit-zero", str(on_disk)], check=True, capture_output=True)
+    assert fixed == on_disk.read_text() != text
+    assert await code_actions(client, path, whole, only=[types.CodeActionKind.QuickFix]) == []  # none at 0:0
+    assert await change_document(client, path, fixed, 2) != []  # the unsafe NT102 is left
+    assert await code_actions(client, path, whole, only=[types.CodeActionKind.SourceFixAll]) == []
 
 
 # --- without a client -----------------------------------------------------------------------------
