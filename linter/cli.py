@@ -16,6 +16,7 @@ from typing import Sequence, TextIO
 from notrig import __version__
 
 from . import baseline
+from .cache import Cache, default_directory
 from .config import ConfigError, Settings, SettingsResolver, per_file_ignored, select_codes
 from .files import DiscoveryError, SourceFile, discover
 from .gitdiff import Base, GitError, changed_lines, resolve_base
@@ -74,6 +75,8 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("--exit-zero", action="store_true", help="exit 0 even when findings remain")
     check.add_argument("--jobs", "-j", type=int, default=0, help="parallel processes (default: one per core)")
     check.add_argument("--no-cache", action="store_true", help="do not read or write the cache")
+    check.add_argument("--cache-dir", type=Path, metavar="DIR",
+                       help="where the cache lives (default: .notrig_cache in the project root, or $NOTRIG_CACHE_DIR)")
     check.add_argument("--config", type=Path, help="use this configuration file for every path")
     check.add_argument("--force-exclude", action="store_true", help="apply excludes to paths given explicitly too")
     check.add_argument("--exclude", type=lambda s: [p for p in s.split(",") if p], default=[],
@@ -90,6 +93,8 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("--write-baseline", type=Path, metavar="FILE",
                        help="record every current finding in this baseline file and exit 0")
 
+    sub.add_parser("server", help="run the language server for editors (LSP over stdio; needs notrig[lsp])")
+
     rule = sub.add_parser("rule", help="explain a rule")
     rule.add_argument("code", nargs="?", help="the rule's code, e.g. NT102")
     rule.add_argument("--all", action="store_true", help="every rule")
@@ -105,6 +110,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return check_command(args)
         if args.command == "rule":
             return rule_command(args, sys.stdout)
+        if args.command == "server":
+            return server_command()
     except BrokenPipeError:
         return EXIT_CLEAN
     except KeyboardInterrupt:
@@ -112,6 +119,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
     parser.print_help(sys.stderr)
     return EXIT_ERROR
+
+
+# --- server -------------------------------------------------------------------------------------
+
+
+def server_command() -> int:
+    try:
+        from .server import main as serve
+    except ModuleNotFoundError as exc:
+        if exc.name not in ("pygls", "lsprotocol") and not str(exc.name).startswith(("pygls.", "lsprotocol.")):
+            raise
+        print("notrig: error: the language server needs pygls 2, which is not installed: "
+              "pip install 'notrig[lsp]'", file=sys.stderr)
+        return EXIT_ERROR
+    return serve()
 
 
 # --- rule ---------------------------------------------------------------------------------------
@@ -200,7 +222,8 @@ def check_command(args: argparse.Namespace) -> int:
         return EXIT_ERROR
 
     jobs = args.jobs if args.jobs > 0 else (os.cpu_count() or 1)
-    results = sorted(run(tasks, jobs), key=lambda r: r.path)
+    cache = None if args.no_cache or not tasks else _open_cache(args.cache_dir, resolver)
+    results = sorted(run(tasks, jobs, cache), key=lambda r: r.path)
     for message in errors:
         print(f"notrig: error: {message}", file=sys.stderr)
     for result in results:
@@ -280,6 +303,19 @@ def _in_scope(results: list[FileResult], args: argparse.Namespace, base: Base | 
     if args.baseline:
         results, _ = baseline.without_baselined(results, args.baseline, baselined)
     return results
+
+
+def _open_cache(directory: Path | None, resolver: SettingsResolver) -> Cache | None:
+    """The run's cache; without one (it cannot be created) the run goes on uncached."""
+    if directory is None:
+        # The project root, as ruff has it: where the configuration that governs the working
+        # directory lives, else the working directory itself.
+        directory = default_directory(resolver.for_directory(Path.cwd()).root or Path.cwd())
+    try:
+        return Cache.open(directory)
+    except OSError as exc:
+        print(f"notrig: warning: cache disabled: cannot create {directory}: {exc.strerror or exc}", file=sys.stderr)
+        return None
 
 
 def _print_diffs(results: list[FileResult], out: TextIO) -> bool:

@@ -12,13 +12,14 @@ import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import lru_cache, partial
 from pathlib import Path
 from typing import Iterable, Iterator, Sequence
 
 from tree_sitter import Tree
 
 from . import suppress
+from .cache import Cache, CachedAnalysis
 from .config import DEFAULT_MAX_FILE_SIZE
 from .fixes import Fix, WriteError, apply_edits, choose, write_atomically
 from .languages import LANGUAGES, Language
@@ -206,33 +207,69 @@ def _without_breaking_fixes(src: bytes, taken: list[Fix], by_fix: dict[int, Find
     return good, new
 
 
-def check_file(path: str, language_name: str, options: CheckOptions) -> FileResult:
-    """Read, check and (with options.fix) fix one file. Never raises for a bad file."""
+def check_file(path: str, language_name: str, options: CheckOptions, cache: Cache | None = None) -> FileResult:
+    """Read, check and (with options.fix) fix one file. Never raises for a bad file.
+
+    With a cache, a file whose bytes were checked before under the same rules is not checked
+    again, except under --fix when that check found something (there is something to fix)."""
     result = FileResult(path, unsafe_fixes=options.unsafe_fixes)
-    language = LANGUAGES[language_name]
+    raw = _read(path, options, result)
+    if raw is None:
+        return result
+    key = None
+    if cache is not None:
+        key, hit = _lookup(cache, path, language_name, options, raw)
+        if hit is not None:
+            return _restored(result, hit, raw)
+    internal_errors = _check_bytes(raw, LANGUAGES[language_name], options, result)
+    if cache is not None and key is not None and _cacheable(result, options, internal_errors):
+        cache.store(key, CachedAnalysis(result.findings, result.warnings, parsed=result.source != b""))
+    return result
+
+
+def _lookup(cache: Cache, path: str, language_name: str, options: CheckOptions,
+            raw: bytes) -> tuple[str, CachedAnalysis | None]:
+    """The file's key, and its entry when it can stand for checking the file now."""
+    key = cache.key(path, language_name, options.enabled, raw)
+    hit = cache.load(key)
+    if hit is not None and options.fix and hit.findings:
+        hit = None  # there is something to fix, which the cache cannot do
+    return key, hit
+
+
+def _read(path: str, options: CheckOptions, result: FileResult) -> bytes | None:
+    """The file's bytes, or None (with a warning or error in `result`) when it is not checked."""
     try:
-        size = os.stat(path).st_size
-        if size > options.max_file_size:
-            result.warnings.append(
-                f"{path}: skipped: {size / 2**20:.1f} MiB is over the maximum file size "
-                f"({options.max_file_size / 2**20:.1f} MiB, --max-file-size)")
-            return result
         with open(path, "rb") as handle:  # not pathlib: its objects cost more than the read
-            raw = handle.read()
+            # At most one byte over the limit, and no stat beforehand: a stat per file costs a
+            # warm cached run a tenth of its time, and only an oversized file needs its size.
+            raw = handle.read(options.max_file_size + 1)
+            if len(raw) <= options.max_file_size:
+                return raw
+            size = os.fstat(handle.fileno()).st_size
+        result.warnings.append(
+            f"{path}: skipped: {size / 2**20:.1f} MiB is over the maximum file size "
+            f"({options.max_file_size / 2**20:.1f} MiB, --max-file-size)")
+        return None
     except OSError as exc:
         result.error = f"{path}: cannot read: {exc.strerror or exc}"
-        return result
+        return None
+
+
+def _check_bytes(raw: bytes, language: Language, options: CheckOptions, result: FileResult) -> list[str]:
+    """Check (and fix) the file's bytes into `result`; the rules' internal errors."""
+    path = result.path
     encoding = detect_encoding(raw)
     if encoding.codec is None and b"\x00" in raw[:8192]:
         result.warnings.append(f"{path}: skipped: binary file (NUL bytes)")
-        return result
+        return []
     try:
         src = encoding.decode(raw)
     except UnicodeDecodeError:
         result.warnings.append(f"{path}: skipped: not valid {encoding.codec}")
-        return result
+        return []
     if not _wanted(src, prefilter(options.enabled)) and _SUPPRESSION_MARK not in src:
-        return result
+        return []
     try:
         src.decode("utf-8")
     except UnicodeDecodeError:
@@ -253,27 +290,85 @@ def check_file(path: str, language_name: str, options: CheckOptions) -> FileResu
         analysis = analyze(src, language, options.enabled, path)
     except RecursionError:
         result.error = f"{path}: internal error: nesting too deep to check"
-        return result
+        return []
     result.findings = analysis.findings
     result.warnings.extend(analysis.internal_errors)
     result.source = src
+    return analysis.internal_errors
+
+
+def _cacheable(result: FileResult, options: CheckOptions, internal_errors: list[str]) -> bool:
+    """Whether `result` is what checking the bytes as read gives, every time.
+
+    Not an error (a failed write, nesting too deep for this process's stack) nor a rule's
+    internal error; under --fix only a file found clean, which a check would find clean too."""
+    if result.error is not None or internal_errors:
+        return False
+    if options.fix:
+        return not result.findings and not result.fixed and result.original is None
+    return True
+
+
+def _restored(result: FileResult, hit: CachedAnalysis, raw: bytes) -> FileResult:
+    result.findings = list(hit.findings)
+    result.warnings = list(hit.warnings)
+    if hit.parsed:
+        result.source = detect_encoding(raw).decode(raw)
     return result
 
 
-def _check_task(task: tuple[str, str, CheckOptions]) -> FileResult:
-    return check_file(*task)
+def _check_task(task: tuple[str, str, CheckOptions], cache: Cache | None = None) -> FileResult:
+    return check_file(*task, cache=cache)
 
 
-def run(tasks: Sequence[tuple[str, str, CheckOptions]], jobs: int) -> Iterator[FileResult]:
-    """Check files, in parallel when there are enough of them to pay for the workers."""
+def cached_result(path: str, language_name: str, options: CheckOptions, cache: Cache) -> FileResult | None:
+    """The file's result from the cache, or None when it has to be checked."""
+    result = FileResult(path, unsafe_fixes=options.unsafe_fixes)
+    raw = _read(path, options, result)
+    if raw is None:
+        return None  # let check_file report it, as it does without a cache
+    _, hit = _lookup(cache, path, language_name, options, raw)
+    return None if hit is None else _restored(result, hit, raw)
+
+
+_PROBE = 64  # files looked up before deciding that the cache is cold
+
+
+def _serve_hits(tasks: Sequence[tuple[str, str, CheckOptions]],
+                cache: Cache) -> tuple[list[FileResult], Sequence[tuple[str, str, CheckOptions]]]:
+    """The cache hits, served in this process, and the tasks left for the workers.
+
+    When most of the first files miss, the cache is cold (a first run, a new selection): the
+    lookups stop, and the workers look up the rest themselves rather than read every file twice."""
+    hits: list[FileResult] = []
+    misses: list[tuple[str, str, CheckOptions]] = []
+    for index, task in enumerate(tasks):
+        if index == _PROBE and len(misses) > _PROBE // 2:
+            return hits, [*misses, *tasks[index:]]
+        hit = cached_result(*task, cache)
+        if hit is None:
+            misses.append(task)
+        else:
+            hits.append(hit)
+    return hits, misses
+
+
+def run(tasks: Sequence[tuple[str, str, CheckOptions]], jobs: int, cache: Cache | None = None) -> Iterator[FileResult]:
+    """Check files, in parallel when there are enough of them to pay for the workers.
+
+    Cache hits are served here, before any worker starts: a hit costs a read and a hash, less
+    than sending the task to a worker and its result back."""
+    if cache is not None and jobs > 1 and len(tasks) >= 8:
+        hits, tasks = _serve_hits(tasks, cache)
+        yield from hits
     if jobs <= 1 or len(tasks) < 8:
         for task in tasks:
-            yield _check_task(task)
+            yield _check_task(task, cache)
         return
     context = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
     with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
         chunk = max(1, min(64, len(tasks) // (jobs * 8)))
-        yield from pool.map(_check_task, tasks, chunksize=chunk)
+        yield from pool.map(partial(_check_task, cache=cache), tasks, chunksize=chunk)
 
 
 def iter_results(results: Iterable[FileResult]) -> list[FileResult]:
