@@ -18,12 +18,9 @@ _NEEDS_INVERSE = (b"acos", b"asin", b"atan")
 _EXACT = "the identity holds wherever the original is finite, and the rewrite has fewer roundings"
 _DOMAIN = "the identity holds on [-1, 1], where the original is finite, and the rewrite is at least as accurate (measured)"
 _ATAN_OVERFLOW = "x*x overflows for |x| > 1.8e19 in float32, where the original gives ±1 or 0"
-_HYPOT = "hypot does not overflow: equal for every finite x, and at least as accurate (measured)"
-_ATAN_ROUNDING = ("hypot does not overflow, but in float64 the rewrite is within 1.39 ulp (mean 0.19) where the "
-                  "original is within 1.33 (mean 0.15), measured: a finite result may change in its last bit")
 _SIN_ATAN_ACCURACY = ("atan and sin are nearly correctly rounded, and sin is flat where atan saturates: the original "
-                      "stays within 1.94 ulp (float32) and 1.33 (float64); with inversesqrt the rewrite reaches "
-                      "2.14 and 2.48, with hypot 1.46 and 1.39 (measured, 10^5 inputs)")
+                      "stays within 1.94 ulp (float32) and 1.33 (float64); the rewrite's roundings reach 2.14 and "
+                      "2.48 with inversesqrt, 2.02 and 1.93 with 1/sqrt (measured, 10^5 inputs)")
 _POLE = ("at the pole (x = 0 for acos, x = ±1 for asin) the original is a huge finite number "
          "(tan of π/2 rounded), the rewrite ±inf")
 
@@ -138,19 +135,19 @@ class TrigInverseCofunction(RoundTripRule):
     float s = sqrt((1.0 - c) * (1.0 + c));
     float t = inversesqrt(1.0 + m * m);
     ```
-    C and C++ have no `inversesqrt`: they get `1 / hypot(1, m)` (no overflow); HLSL gets `rsqrt`.
+    C and C++ have no `inversesqrt`: they get `1 / sqrt(1 + m * m)`; HLSL gets `rsqrt`.
 
     ## Fix safety
     Safe for `sin(acos(x))` and `cos(asin(x))`: equal on [-1, 1] and at least as accurate.
     Unsafe for `tan(acos(x))` and `tan(asin(x))`: at the pole (x = 0, x = ±1) the original is
     a huge finite number, since π/2 rounds, and the rewrite is ±inf. Unsafe for the atan
-    forms with `inversesqrt` (shaders): `x*x` overflows for |x| > 1.8e19 in float32, giving 0
-    where the original gives ±1. With `hypot` (C, C++, CUDA) nothing overflows: `1 / hypot(1, x)`
-    is safe; `x / hypot(1, x)` stays unsafe because `sin(atan(x))` is the one round trip the
-    naive form already computes well (within 1.33 ulp in float64, measured: atan and sin are
-    nearly correctly rounded and sin is flat where atan saturates), and the rewrite's roundings
-    reach 1.39 ulp (mean 0.19 against 0.15). In float32 the hypot form is the more accurate
-    (1.46 against 1.94 ulp).
+    forms: `x*x` overflows for |x| > 1.8e19 in float32, giving 0 where the original gives ±1.
+    `sin(atan(x))` is also the one round trip the naive form computes well: within 1.33 ulp in
+    float64 (atan and sin are nearly correctly rounded, and sin is flat where atan saturates),
+    where `x / sqrt(1 + x*x)` reaches 1.93 (measured). `x / hypot(1, x)` would not overflow,
+    but it is a libm call: 1.4× faster than the naive form at g++ -O2 and 6× slower with
+    -ffast-math, which turns the naive form into an inline reciprocal square root (measured by
+    bench/rewrites.py), so notrig keeps the square root.
     """
 
     code = "NT102"
@@ -162,9 +159,9 @@ class TrigInverseCofunction(RoundTripRule):
         Rewrite("cos(asin($x))", ("sqrt((1 - $x) * (1 + $x))",), SAFE, _DOMAIN),
         Rewrite("tan(acos($x))", ("sqrt((1 - $x) * (1 + $x)) / $x",), UNSAFE, _POLE),
         Rewrite("tan(asin($x))", ("$x / sqrt((1 - $x) * (1 + $x))",), UNSAFE, _POLE),
-        Rewrite("sin(atan($x))", ("$x * inversesqrt(1 + $x * $x)", Form("$x / hypot(1, $x)", UNSAFE, _ATAN_ROUNDING)),
-                UNSAFE, _ATAN_OVERFLOW, less_accurate=_SIN_ATAN_ACCURACY),
-        Rewrite("cos(atan($x))", ("inversesqrt(1 + $x * $x)", Form("1 / hypot(1, $x)", SAFE, _HYPOT)), UNSAFE, _ATAN_OVERFLOW),
+        Rewrite("sin(atan($x))", ("$x * inversesqrt(1 + $x * $x)", "$x / sqrt(1 + $x * $x)"), UNSAFE, _ATAN_OVERFLOW,
+                less_accurate=_SIN_ATAN_ACCURACY),
+        Rewrite("cos(atan($x))", ("inversesqrt(1 + $x * $x)", "1 / sqrt(1 + $x * $x)"), UNSAFE, _ATAN_OVERFLOW),
     )
 
     def message(self, code: str, replacement: str) -> str:

@@ -216,7 +216,7 @@ def test_full_text_output_like_ruff(smelly: Path) -> None:
     assert proc.stdout.startswith(expected_first)
     # An unsafe fix is shown, without the [*] marker, with its level and reason.
     assert "smelly.c:4:28: NT102 Trig of an inverse trig" in proc.stdout
-    assert "= help: Replace with `x / hypot(1, x)` (unsafe fix: " in proc.stdout
+    assert "= help: Replace with `x / sqrt(1 + x * x)` (unsafe fix: " in proc.stdout
     assert proc.stdout.endswith(
         "Found 4 errors.\n"
         "[*] 2 fixable with the `--fix` option (2 hidden fixes can be enabled with the `--unsafe-fixes` option).\n"
@@ -233,7 +233,7 @@ def test_unsafe_fixes_are_offered_with_the_flag(smelly: Path) -> None:
     assert proc.stdout.splitlines()[:4] == [
         "smelly.c:2:26: NT101 [*] Inverse-trig round trip: `cosf(acosf(x))` is just `x`",
         "smelly.c:3:26: NT102 [*] Trig of an inverse trig: `sinf(acosf(x))` is algebraic, use `sqrtf((1 - x) * (1 + x))`",
-        "smelly.c:4:28: NT102 [*] Trig of an inverse trig: `sin(atan(x))` is algebraic, use `x / hypot(1, x)`",
+        "smelly.c:4:28: NT102 [*] Trig of an inverse trig: `sin(atan(x))` is algebraic, use `x / sqrt(1 + x * x)`",
         "smelly.c:5:38: NT103 [*] Trig of atan2: `sin(atan2(y, x))` only normalizes the vector, use `y / hypot(x, y)`",
     ]
     assert proc.stdout.endswith("Found 4 errors.\n[*] 4 fixable with the `--fix` option.\n")
@@ -336,7 +336,7 @@ def test_fix_with_unsafe_fixes_fixes_everything_and_exits_0(smelly: Path) -> Non
         "#include <math.h>\n"
         "float f(float x){ return x; }\n"
         "float g(float x){ return sqrtf((1 - x) * (1 + x)); }\n"
-        "double h(double x){ return x / hypot(1, x); }\n"
+        "double h(double x){ return x / sqrt(1 + x * x); }\n"
         "double k(double y, double x){ return y / hypot(x, y); }\n"
     )
     again = notrig("check", "--fix", "--unsafe-fixes", str(smelly))
