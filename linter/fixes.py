@@ -120,6 +120,8 @@ def choose(fixes: Iterable[Fix], unsafe_fixes: bool) -> tuple[list[Fix], list[Ed
     for fix in fixes:
         if not fix.applicability.applies(unsafe_fixes) or not fix.edits:
             continue
+        if any(e.overlaps(o) for i, e in enumerate(fix.edits) for o in fix.edits[i + 1:]):
+            continue  # a rule's bug: its edits cannot all apply, so none does
         if any(e.overlaps(o) for e in fix.edits for o in edits if e != o):
             continue
         taken.append(fix)
@@ -164,6 +166,9 @@ def apply_edits(src: bytes, edits: Sequence[Edit]) -> bytes:
     out: list[bytes] = []
     pos = 0
     for edit in sorted(edits):
+        if edit.start < pos or edit.end < edit.start:
+            # Applying them anyway would duplicate or drop bytes outside every edit.
+            raise ValueError(f"overlapping edits at byte {edit.start}")
         out.append(src[pos:edit.start])
         content = edit.content
         if newline == "\r\n" and "\n" in content:
