@@ -19,6 +19,7 @@ Set NOTRIG_LONG=1 for a long run (many more examples).
 from __future__ import annotations
 
 import os
+import re
 import tempfile
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -294,6 +295,23 @@ def provenance(chain: list[Pass], original: bytes, rule_output: bool = True) -> 
     return prov
 
 
+_DECLARATION_LINE = re.compile(rb"[ \t]*float [at] = [^;\n]*;[ \t]*\r?\n")
+
+
+def assert_edits_stay_on_matches(chain: list[Pass], language: str) -> None:
+    """Each edit replaces bytes inside a finding's span, or removes a whole line holding one
+    of the generated declarations (left dead by the fix): no byte around them goes too."""
+    for step in chain:
+        findings = runner.analyze(step.src, LANGUAGES[language], ENABLED).findings
+        for edit in step.edits:
+            if any(f.start <= edit.start and edit.end <= f.end for f in findings):
+                continue
+            removed = step.src[edit.start:edit.end]
+            assert edit.content == "" and _DECLARATION_LINE.fullmatch(removed), \
+                f"edit {edit} is outside every finding: {removed!r}"
+            assert edit.start == 0 or step.src[edit.start - 1:edit.start] == b"\n"
+
+
 def fix_file(path: Path, language: str) -> FileResult:
     return check_file(str(path), language, CheckOptions(ENABLED, fix=True, unsafe_fixes=True))
 
@@ -332,7 +350,9 @@ def test_fixing_keeps_every_byte_outside_the_edits(source: Source) -> None:
 
         # Alignment: the final text minus what fixes wrote equals the original minus what they
         # replaced, byte for byte and in order.
-        prov = provenance(applied_chain(calls, original, final), original)
+        chain = applied_chain(calls, original, final)
+        assert_edits_stay_on_matches(chain, language)
+        prov = provenance(chain, original)
         kept = [p for p in prov if p >= 0]
         assert kept == sorted(set(kept)), "original bytes reordered or duplicated"
         assert bytes(final[i] for i, p in enumerate(prov) if p >= 0) == bytes(original[p] for p in kept)
