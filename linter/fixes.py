@@ -187,16 +187,20 @@ def write_atomically(path: Path, original: bytes, new: bytes) -> None:
     """Replace the file with `new` through a temporary file and a rename.
 
     The file must still hold `original`: if someone changed it meanwhile, nothing is written.
-    Permissions are kept; a symlink keeps pointing where it did and its target is replaced."""
+    It is compared again after the temporary file is on disk, right before the rename, since
+    writing and syncing take long enough for an editor to save in between. A read-only file is
+    not replaced (the rename could, but the mode says the owner wants it left alone, as version
+    control systems that lock files by mode do). Permissions are kept; a symlink keeps pointing
+    where it did and its target is replaced."""
     target = Path(os.path.realpath(path))
-    try:
-        current = target.read_bytes()
-    except OSError as exc:
-        raise WriteError(f"cannot re-read before writing: {exc.strerror or exc}") from exc
-    if current != original:
-        raise WriteError("changed on disk while being fixed; not written")
+    _check_unchanged(target, original)
     st = target.stat()
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".notrig.tmp", dir=target.parent)
+    if not st.st_mode & 0o222 or not os.access(target, os.W_OK):
+        raise WriteError("read-only file; not written")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".notrig.tmp", dir=target.parent)
+    except OSError as exc:
+        raise WriteError(f"cannot write: {exc.strerror or exc}") from exc
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(new)
@@ -207,10 +211,22 @@ def write_atomically(path: Path, original: bytes, new: bytes) -> None:
             os.chown(tmp, st.st_uid, st.st_gid)
         except OSError:
             pass  # not ours to give away; the mode is what matters
+        _check_unchanged(target, original)
         os.replace(tmp, target)
-    except OSError as exc:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
         except OSError:
             pass
-        raise WriteError(f"cannot write: {exc.strerror or exc}") from exc
+        if isinstance(exc, OSError) and not isinstance(exc, WriteError):
+            raise WriteError(f"cannot write: {exc.strerror or exc}") from exc
+        raise
+
+
+def _check_unchanged(target: Path, original: bytes) -> None:
+    try:
+        current = target.read_bytes()
+    except OSError as exc:
+        raise WriteError(f"cannot re-read before writing: {exc.strerror or exc}") from exc
+    if current != original:
+        raise WriteError("changed on disk while being fixed; not written")

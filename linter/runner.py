@@ -112,7 +112,8 @@ def _wanted(src: bytes, needles: tuple[bytes, ...]) -> bool:
 class Analysis:
     findings: list[Finding]
     tree: Tree | None
-    internal_errors: list[str]
+    internal_errors: list[str]  # a rule crashed: its findings for this file are missing
+    skipped: list[str] = field(default_factory=list)  # a rule gave up on input too deep for it
 
 
 def analyze(src: bytes, language: Language, enabled: frozenset[str], path: str = "") -> Analysis:
@@ -131,11 +132,12 @@ def analyze(src: bytes, language: Language, enabled: frozenset[str], path: str =
     ctx = FileContext(language, src, tree)
     findings: list[Finding] = []
     errors: list[str] = []
+    skipped: list[str] = []
     for rule in active:
         try:
             findings.extend(rule.check(ctx))
         except RecursionError:
-            errors.append(f"{path}: internal error in {rule.code}: expression nested too deeply; rule skipped")
+            skipped.append(f"{path}: {rule.code} skipped: expression nested too deeply")
         except Exception as exc:  # a bug in one rule must not end the run
             errors.append(f"{path}: internal error in {rule.code}: {type(exc).__name__}: {exc}")
     findings.sort(key=lambda f: (f.start, f.code))
@@ -146,7 +148,7 @@ def analyze(src: bytes, language: Language, enabled: frozenset[str], path: str =
         if check_unused:
             findings.extend(suppress.unused(suppressions, enabled, src, lines, unused.code, unused.name))
             findings.sort(key=lambda f: (f.start, f.code))
-    return Analysis(findings, tree, errors)
+    return Analysis(findings, tree, errors, skipped)
 
 
 def _fix_key(finding: Finding) -> tuple[object, ...]:
@@ -254,8 +256,17 @@ def check_file(path: str, language_name: str, options: CheckOptions) -> FileResu
     except RecursionError:
         result.error = f"{path}: internal error: nesting too deep to check"
         return result
+    except Exception as exc:  # a bug in notrig must cost this file, not the whole run
+        result.error = f"{path}: internal error: {type(exc).__name__}: {exc}"
+        result.fixed.clear()
+        return result
     result.findings = analysis.findings
-    result.warnings.extend(analysis.internal_errors)
+    result.warnings.extend(analysis.skipped)
+    if analysis.internal_errors:
+        # An error, not a warning: the file's report is incomplete, so the run must not pass.
+        messages = [result.error] if result.error else []
+        messages += analysis.internal_errors
+        result.error = "; ".join([messages[0]] + [m.removeprefix(f"{path}: ") for m in messages[1:]])
     result.source = src
     return result
 
