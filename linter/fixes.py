@@ -14,7 +14,8 @@ import stat
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Sequence
+from bisect import bisect_left, insort
+from typing import Iterable, Iterator, Sequence
 
 from .dataflow import Variable
 from .syntax import is_pure, iter_descendants
@@ -111,42 +112,85 @@ def _whole_lines(start: int, end: int, src: bytes) -> Edit:
     return Edit(start, end + trail if after.strip() else end, "")
 
 
+class EditSet:
+    """Edits that do not overlap, kept sorted, so that a conflict or a covering edit is found
+    among the neighbours of a point (a file with thousands of fixes must not cost n² checks)."""
+
+    def __init__(self, edits: Iterable[Edit] = ()) -> None:
+        self.sorted: list[Edit] = []
+        self.members: set[Edit] = set()
+        for edit in edits:
+            self.add(edit)
+
+    def __contains__(self, edit: Edit) -> bool:
+        return edit in self.members
+
+    def add(self, edit: Edit) -> None:
+        if edit not in self.members:
+            self.members.add(edit)
+            insort(self.sorted, edit)
+
+    def _near(self, start: int, end: int) -> Iterator[Edit]:
+        """Every member that touches [start, end], and maybe a few more. Members do not
+        overlap, so sorted by start their ends do not decrease either."""
+        i = bisect_left(self.sorted, Edit(start, start, ""))
+        j = i - 1
+        while j >= 0 and self.sorted[j].end >= start:
+            yield self.sorted[j]
+            j -= 1
+        while i < len(self.sorted) and self.sorted[i].start <= end:
+            yield self.sorted[i]
+            i += 1
+
+    def conflicts(self, edit: Edit) -> bool:
+        return any(edit.overlaps(o) for o in self._near(edit.start, edit.end) if o != edit)
+
+    def covers(self, start: int, end: int) -> bool:
+        """Whether a member that replaces bytes holds all of [start, end)."""
+        return any(e.start <= start and end <= e.end and e.start < e.end for e in self._near(start, end))
+
+
 def choose(fixes: Iterable[Fix], unsafe_fixes: bool) -> tuple[list[Fix], list[Edit]]:
     """Fixes that apply this pass, with their edits and the dead declarations they free.
 
     A fix whose edits overlap one already taken waits for the next pass."""
     taken: list[Fix] = []
-    edits: list[Edit] = []
+    edits = EditSet()
     for fix in fixes:
         if not fix.applicability.applies(unsafe_fixes) or not fix.edits:
             continue
         if any(e.overlaps(o) for i, e in enumerate(fix.edits) for o in fix.edits[i + 1:]):
             continue  # a rule's bug: its edits cannot all apply, so none does
-        if any(e.overlaps(o) for e in fix.edits for o in edits if e != o):
+        if any(edits.conflicts(e) for e in fix.edits):
             continue
         taken.append(fix)
-        edits.extend(e for e in fix.edits if e not in edits)
+        for e in fix.edits:
+            edits.add(e)
     # Declarations whose every read is now inside a taken edit (or inside a removal taken
     # before it: `float b = a;` going away frees `a` too).
-    free_dead_declarations([dead for fix in taken for dead in fix.dead], edits)
-    return taken, sorted(edits)
+    result = list(edits.sorted)
+    free_dead_declarations([dead for fix in taken for dead in fix.dead], result, edits)
+    return taken, sorted(result)
 
 
-def free_dead_declarations(candidates: Iterable[DeadDeclaration], edits: list[Edit]) -> None:
+def free_dead_declarations(candidates: Iterable[DeadDeclaration], edits: list[Edit],
+                           index: EditSet | None = None) -> None:
     """Add to `edits` the removal of each declaration whose every read lies inside an edit
-    (a removal counts too: `float b = a;` going away frees `a`), until none is left to add."""
+    (a removal counts too: `float b = a;` going away frees `a`), until none is left to add.
+    `index`, when given, holds the same edits as `edits`."""
+    taken = index if index is not None else EditSet(edits)
     pending = list(candidates)
     changed = True
     while changed:
         changed = False
         for dead in list(pending):
-            if dead.removal in edits:
+            if dead.removal in taken:
                 pending.remove(dead)
                 continue
-            covered = all(any(e.start <= a and b <= e.end and e.start < e.end for e in edits)
-                          for a, b in dead.reads)
-            if covered and not any(dead.removal.overlaps(e) for e in edits):
+            covered = all(taken.covers(a, b) for a, b in dead.reads)
+            if covered and not taken.conflicts(dead.removal):
                 edits.append(dead.removal)
+                taken.add(dead.removal)
                 pending.remove(dead)
                 changed = True
 

@@ -437,6 +437,28 @@ def test_choose_never_returns_overlapping_edits(fixes: list[Fix], unsafe: bool) 
             assert own or any(e.overlaps(o) for e in fix.edits for o in edits if e != o)
 
 
+def choose_by_pairs(fixes: list[Fix], unsafe: bool) -> list[Fix]:
+    """choose() as the definition says it, comparing every pair of edits."""
+    taken: list[Fix] = []
+    edits: list[Edit] = []
+    for fix in fixes:
+        if not fix.applicability.applies(unsafe) or not fix.edits:
+            continue
+        if any(e.overlaps(o) for i, e in enumerate(fix.edits) for o in fix.edits[i + 1:]):
+            continue
+        if any(e.overlaps(o) for e in fix.edits for o in edits if e != o):
+            continue
+        taken.append(fix)
+        edits.extend(fix.edits)
+    return taken
+
+
+@settings(max_examples=ENGINE_EXAMPLES, deadline=None)
+@given(fix_lists(), st.booleans())
+def test_choose_takes_what_comparing_every_pair_would(fixes: list[Fix], unsafe: bool) -> None:
+    assert choose(fixes, unsafe)[0] == choose_by_pairs(fixes, unsafe)
+
+
 @settings(max_examples=100 if not LONG else 1000, deadline=None)
 @given(st.binary(max_size=256), st.binary(max_size=256), st.sampled_from([0o600, 0o644, 0o755]))
 def test_write_atomically_writes_exactly_the_new_bytes(old: bytes, new: bytes, mode: int) -> None:
