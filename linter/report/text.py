@@ -21,6 +21,24 @@ def concise(results: Iterable[FileResult], out: TextIO, unsafe_fixes: bool) -> N
                       f"{_marker(f, result.unsafe_fixes)}{f.message}\n")
 
 
+# A longer source line is shown cut around the finding: a minified 1 MB line with thousands of
+# findings would otherwise print gigabytes.
+MAX_SHOWN = 240
+_CONTEXT = 80
+
+
+def _window(line: str, column: int, end_column: int) -> tuple[str, int, int]:
+    """The part of `line` to show, and the 1-based columns of the finding in it."""
+    if len(line) <= MAX_SHOWN:
+        return line, column, end_column
+    first = max(0, column - 1 - _CONTEXT)
+    last = min(len(line), first + MAX_SHOWN)
+    left = "…" if first > 0 else ""
+    shown = left + line[first:last] + ("…" if last < len(line) else "")
+    shift = first - len(left)
+    return shown, column - shift, min(end_column - shift, len(shown) + 1)
+
+
 def full(results: Iterable[FileResult], out: TextIO, unsafe_fixes: bool) -> None:
     for result in results:
         if not result.findings:
@@ -34,10 +52,11 @@ def full(results: Iterable[FileResult], out: TextIO, unsafe_fixes: bool) -> None
             raw_line = lines.line(row).decode("utf-8", "replace")
             if row == 1:  # columns do not count a BOM (LineIndex skips it); nor should the display
                 raw_line = raw_line.removeprefix("\ufeff")
+            end_col = f.end_location.column if f.end_location.row == row else len(raw_line) + 1
+            raw_line, column, end_col = _window(raw_line, f.location.column, end_col)
             line = raw_line.expandtabs(4)
             # Caret under the reported columns (tabs expanded the same way as the line).
-            start = len(raw_line[: f.location.column - 1].expandtabs(4))
-            end_col = f.end_location.column if f.end_location.row == row else len(raw_line) + 1
+            start = len(raw_line[: column - 1].expandtabs(4))
             width = max(1, len(raw_line[: end_col - 1].expandtabs(4)) - start)
             out.write(f"{gutter} |\n{row} | {line}\n{gutter} | {' ' * start}{'^' * width} {f.code}\n{gutter} |\n")
             if f.fix is not None:
