@@ -182,6 +182,8 @@ class FileContext:
 
     def _drops_comment(self, match: Match) -> bool:
         """Whether the replaced expression holds a comment that no bound part carries over."""
+        if self.src.find(b"/", match.node.start_byte, match.node.end_byte) < 0:
+            return False  # no comment can start here; walking the subtree of nested smells is n²
         kept = [(n.start_byte, n.end_byte) for n in match.bindings.values()]
         for sub in iter_descendants(match.node):
             if sub.type == "comment" and not any(a <= sub.start_byte and sub.end_byte <= b for a, b in kept):
