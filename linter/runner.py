@@ -116,8 +116,9 @@ class Analysis:
     skipped: list[str] = field(default_factory=list)  # a rule gave up on input too deep for it
 
 
-def analyze(src: bytes, language: Language, enabled: frozenset[str], path: str = "") -> Analysis:
-    """Every finding in `src`, suppressions applied."""
+def analyze(src: bytes, language: Language, enabled: frozenset[str], path: str = "",
+            tree: Tree | None = None) -> Analysis:
+    """Every finding in `src`, suppressions applied; `tree`, when given, is `src` parsed."""
     file_codes = suppress.file_level_codes(src) if _SUPPRESSION_MARK in src else None
     if file_codes == ():
         return Analysis([], None, [])
@@ -128,7 +129,8 @@ def analyze(src: bytes, language: Language, enabled: frozenset[str], path: str =
     check_unused = unused.code in enabled and _SUPPRESSION_MARK in src
     if not active and not check_unused:
         return Analysis([], None, [])
-    tree = language.parser().parse(src)
+    if tree is None:
+        tree = language.parser().parse(src)
     ctx = FileContext(language, src, tree)
     findings: list[Finding] = []
     errors: list[str] = []
@@ -170,7 +172,9 @@ def fix_source(src: bytes, language: Language, options: CheckOptions, path: str,
             break
         new = apply_edits(src, edits)
         before = error_count(analysis.tree.root_node) if analysis.tree is not None else 0
-        if error_count(language.parser().parse(new).root_node) > before:
+        new_tree: Tree | None = language.parser().parse(new)
+        if error_count(new_tree.root_node) > before:
+            new_tree = None  # the text that goes on is another one
             taken, new = _without_breaking_fixes(src, taken, by_fix, before, language, options, result, dropped)
             if not taken:
                 break
@@ -178,7 +182,11 @@ def fix_source(src: bytes, language: Language, options: CheckOptions, path: str,
             code = by_fix[id(fix)].code
             result.fixed[code] = result.fixed.get(code, 0) + 1
         src = new
-        analysis = analyze(src, language, options.enabled, path)
+        # Let the old tree go before the next analysis, and reuse the tree of the check above:
+        # a parse of a big file costs tens of bytes per byte, and two at once double the peak.
+        del analysis, candidates, by_fix
+        analysis = analyze(src, language, options.enabled, path, tree=new_tree)
+        del new_tree
     else:
         # The cap was reached; converging on the last allowed pass is no failure.
         pending = [f.fix for f in analysis.findings if f.fix is not None and _fix_key(f) not in dropped]
