@@ -11,6 +11,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -290,9 +291,26 @@ def run(tasks: Sequence[tuple[str, str, CheckOptions]], jobs: int) -> Iterator[F
             yield _check_task(task)
         return
     context = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
-        chunk = max(1, min(64, len(tasks) // (jobs * 8)))
-        yield from pool.map(_check_task, tasks, chunksize=chunk)
+    done = 0
+    try:
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+            chunk = max(1, min(64, len(tasks) // (jobs * 8)))
+            for result in pool.map(_check_task, tasks, chunksize=chunk):
+                yield result
+                done += 1
+    except BrokenProcessPool:
+        # A worker died (a crash in native code, or killed for memory). Check the files not yet
+        # reported each in a process of its own: the one that kills it is named, the rest go on.
+        for task in tasks[done:]:
+            yield _isolated(task, context)
+
+
+def _isolated(task: tuple[str, str, CheckOptions], context: object) -> FileResult:
+    try:
+        with ProcessPoolExecutor(max_workers=1, mp_context=context) as pool:  # type: ignore[arg-type]
+            return pool.submit(_check_task, task).result()
+    except BrokenProcessPool:
+        return FileResult(task[0], error=f"{task[0]}: internal error: the process checking it died")
 
 
 def iter_results(results: Iterable[FileResult]) -> list[FileResult]:

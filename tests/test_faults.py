@@ -13,6 +13,7 @@ from __future__ import annotations
 import errno
 import os
 import shutil
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -307,6 +308,30 @@ def test_a_rule_crashing_on_one_file_is_an_error_for_that_file_only(tmp_path: Pa
     # The other rules still ran on the poisoned file and their fixes applied.
     assert poison.read_text() == ONE_SAFE + "float g(float x){ return sqrtf((1 - x) * (1 + x)); } // POISON\n"
     assert "poison.c:2:26: NT101" not in out
+
+
+def test_a_worker_process_that_dies_costs_only_its_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                          capsys: pytest.CaptureFixture[str]) -> None:
+    """A crash in native code (tree-sitter is C) or the OOM killer ends the worker process itself."""
+    paths = tree(tmp_path, *(f"f{i:02d}.c" for i in range(12)))
+    poison = tmp_path / "f05_poison.c"
+    poison.write_text(ONE_SAFE + "// POISON\n")
+    rule = BY_CODE["NT101"]
+    real = type(rule).check
+
+    def die_on_poison(self: object, ctx: runner.FileContext) -> object:
+        if b"POISON" in ctx.src:
+            os.kill(os.getpid(), signal.SIGKILL)  # as the OOM killer or a segfault would
+        return real(self, ctx)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(type(rule), "check", die_on_poison)
+    code, _, err = run_cli(capsys, "--fix", "--jobs", "2", str(tmp_path))
+    assert code == 2
+    [line] = errors_for(err, "poison.c")
+    assert "internal error: the process checking it died" in line
+    assert poison.read_text() == ONE_SAFE + "// POISON\n"
+    for path in paths:
+        assert path.read_text() == FIXED
 
 
 def test_a_crash_outside_the_rules_is_an_error_for_that_file_only(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
