@@ -72,6 +72,7 @@ SPELLINGS = {
     "cuda": Spelling("cuda", ".cu", b"#include <math.h>\n", suffix="f"),
     "glsl": Spelling("glsl", ".comp", b"#version 450\n", atan2="atan", strings=False),
     "hlsl": Spelling("hlsl", ".hlsl", b"", strings=False),
+    "metal": Spelling("metal", ".metal", b"#include <metal_stdlib>\nusing namespace metal;\n", strings=False),
 }
 
 
