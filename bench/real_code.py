@@ -49,7 +49,7 @@ PACKAGES = (
     Package("eigen", ("libeigen3-dev",), ("eigen3",), ("eigen3",), ("Eigen/Dense", "Eigen/Geometry")),
     Package("glm", ("libglm-dev",), ("glm",), ("",), ("glm/glm.hpp", "glm/ext.hpp")),
     Package("boost", ("libboost1.74-dev", "libboost-dev"), ("boost",), ("",),
-            ("boost/math/quaternion.hpp", "boost/qvm.hpp")),
+            ("boost/math/quaternion.hpp", "boost/qvm.hpp", "boost/geometry.hpp")),
     Package("ogre", ("libogre-1.12-dev",), ("OGRE",), ("OGRE",), ("Ogre.h",)),
     Package("bullet", ("libbullet-dev",), ("bullet",), ("bullet",), ("btBulletDynamicsCommon.h",)),
     Package("irrlicht", ("libirrlicht-dev",), ("irrlicht",), ("irrlicht",), ("irrlicht.h",)),
@@ -159,6 +159,8 @@ def main() -> int:
 
         changed = [p for p, orig in originals.items() if p.read_bytes() != orig.read_bytes()]
         report.changed = len(changed)
+        for path in changed[:20]:
+            print(f"  changed: {path.relative_to(copy)}")
         for path in changed:
             before, after = errors_of(originals[path].read_bytes(), path), errors_of(path.read_bytes(), path)
             report.parse_checked += 1
