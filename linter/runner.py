@@ -8,6 +8,7 @@ Every failure is a message for that file; the run goes on.
 
 from __future__ import annotations
 
+import gc
 import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor
@@ -173,6 +174,8 @@ def fix_source(src: bytes, language: Language, options: CheckOptions, path: str,
             break
         new = apply_edits(src, edits)
         before = error_count(analysis.tree.root_node) if analysis.tree is not None else 0
+        analysis.tree = None  # only its error count was still needed: free it before the next parse
+        _release_big(src)
         new_tree: Tree | None = language.parser().parse(new)
         if error_count(new_tree.root_node) > before:
             new_tree = None  # the text that goes on is another one
@@ -183,9 +186,8 @@ def fix_source(src: bytes, language: Language, options: CheckOptions, path: str,
             code = by_fix[id(fix)].code
             result.fixed[code] = result.fixed.get(code, 0) + 1
         src = new
-        # Let the old tree go before the next analysis, and reuse the tree of the check above:
-        # a parse of a big file costs tens of bytes per byte, and two at once double the peak.
-        del analysis, candidates, by_fix
+        # Reuse the tree of the check above: a parse of a big file costs tens of bytes per
+        # byte, and two at once double the peak.
         analysis = analyze(src, language, options.enabled, path, tree=new_tree)
         del new_tree
     else:
@@ -194,6 +196,17 @@ def fix_source(src: bytes, language: Language, options: CheckOptions, path: str,
         if choose(pending, options.unsafe_fixes)[1]:
             result.warnings.append(f"{path}: fixes still changing the file after {MAX_PASSES} passes; stopped")
     return src, analysis
+
+
+# The dataflow facts of a file hold reference cycles, so its tree (tens of bytes per source byte,
+# in C) is freed only when the cyclic collector runs, which may be many files later. Above this
+# size, collect at once; below it a collection costs more than the memory is worth.
+_COLLECT_ABOVE = 1 << 20
+
+
+def _release_big(src: bytes) -> None:
+    if len(src) > _COLLECT_ABOVE:
+        gc.collect()
 
 
 def _without_breaking_fixes(src: bytes, taken: list[Fix], by_fix: dict[int, Finding], before: int,
@@ -281,7 +294,9 @@ def check_file(path: str, language_name: str, options: CheckOptions) -> FileResu
 
 
 def _check_task(task: tuple[str, str, CheckOptions]) -> FileResult:
-    return check_file(*task)
+    result = check_file(*task)
+    _release_big(result.source)  # before the worker reads its next file
+    return result
 
 
 def run(tasks: Sequence[tuple[str, str, CheckOptions]], jobs: int) -> Iterator[FileResult]:
