@@ -19,7 +19,6 @@ sample did not compile even before), failures; exits 1 on any failure.
 from __future__ import annotations
 
 import argparse
-import os
 import re
 import shutil
 import subprocess

@@ -27,7 +27,6 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Iterator, Sequence
 
-import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
