@@ -377,6 +377,30 @@ def test_fixing_keeps_every_byte_outside_the_edits(source: Source) -> None:
         assert path.read_bytes() == final
 
 
+def _valid_utf8(source: Source) -> bool:
+    try:
+        source.encode().decode("utf-8")
+    except UnicodeDecodeError:
+        return False
+    return not source.bom
+
+
+@settings(max_examples=EXAMPLES // 2, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.filter_too_much])
+@given(sources().filter(_valid_utf8), st.sampled_from(["utf-16-le", "utf-16-be"]))
+def test_a_utf16_file_is_fixed_as_its_utf8_twin_and_stays_utf16(source: Source, codec: str) -> None:
+    utf8 = source.encode()
+    bom = b"\xff\xfe" if codec == "utf-16-le" else b"\xfe\xff"
+    language = source.spelling.language
+    with tempfile.TemporaryDirectory() as tmp:
+        twin, wide = Path(tmp) / f"a{source.spelling.extension}", Path(tmp) / f"b{source.spelling.extension}"
+        twin.write_bytes(utf8)
+        wide.write_bytes(bom + utf8.decode("utf-8").encode(codec))
+        assert fix_file(twin, language).error is None
+        assert fix_file(wide, language).error is None
+        assert wide.read_bytes() == bom + twin.read_bytes().decode("utf-8").encode(codec)
+
+
 # --- the engine's pieces on arbitrary bytes and edits -----------------------------------------------
 
 
