@@ -8,9 +8,11 @@ Every failure is a message for that file; the run goes on.
 
 from __future__ import annotations
 
+import gc
 import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from functools import lru_cache, partial
 from pathlib import Path
@@ -113,11 +115,13 @@ def _wanted(src: bytes, needles: tuple[bytes, ...]) -> bool:
 class Analysis:
     findings: list[Finding]
     tree: Tree | None
-    internal_errors: list[str]
+    internal_errors: list[str]  # a rule crashed: its findings for this file are missing
+    skipped: list[str] = field(default_factory=list)  # a rule gave up on input too deep for it
 
 
-def analyze(src: bytes, language: Language, enabled: frozenset[str], path: str = "") -> Analysis:
-    """Every finding in `src`, suppressions applied."""
+def analyze(src: bytes, language: Language, enabled: frozenset[str], path: str = "",
+            tree: Tree | None = None) -> Analysis:
+    """Every finding in `src`, suppressions applied; `tree`, when given, is `src` parsed."""
     file_codes = suppress.file_level_codes(src) if _SUPPRESSION_MARK in src else None
     if file_codes == ():
         return Analysis([], None, [])
@@ -128,15 +132,17 @@ def analyze(src: bytes, language: Language, enabled: frozenset[str], path: str =
     check_unused = unused.code in enabled and _SUPPRESSION_MARK in src
     if not active and not check_unused:
         return Analysis([], None, [])
-    tree = language.parser().parse(src)
+    if tree is None:
+        tree = language.parser().parse(src)
     ctx = FileContext(language, src, tree)
     findings: list[Finding] = []
     errors: list[str] = []
+    skipped: list[str] = []
     for rule in active:
         try:
             findings.extend(rule.check(ctx))
         except RecursionError:
-            errors.append(f"{path}: internal error in {rule.code}: expression nested too deeply; rule skipped")
+            skipped.append(f"{path}: {rule.code} skipped: expression nested too deeply")
         except Exception as exc:  # a bug in one rule must not end the run
             errors.append(f"{path}: internal error in {rule.code}: {type(exc).__name__}: {exc}")
     findings.sort(key=lambda f: (f.start, f.code))
@@ -147,7 +153,7 @@ def analyze(src: bytes, language: Language, enabled: frozenset[str], path: str =
         if check_unused:
             findings.extend(suppress.unused(suppressions, enabled, src, lines, unused.code, unused.name))
             findings.sort(key=lambda f: (f.start, f.code))
-    return Analysis(findings, tree, errors)
+    return Analysis(findings, tree, errors, skipped)
 
 
 def _fix_key(finding: Finding) -> tuple[object, ...]:
@@ -169,7 +175,11 @@ def fix_source(src: bytes, language: Language, options: CheckOptions, path: str,
             break
         new = apply_edits(src, edits)
         before = error_count(analysis.tree.root_node) if analysis.tree is not None else 0
-        if error_count(language.parser().parse(new).root_node) > before:
+        analysis.tree = None  # only its error count was still needed: free it before the next parse
+        _release_big(src)
+        new_tree: Tree | None = language.parser().parse(new)
+        if error_count(new_tree.root_node) > before:
+            new_tree = None  # the text that goes on is another one
             taken, new = _without_breaking_fixes(src, taken, by_fix, before, language, options, result, dropped)
             if not taken:
                 break
@@ -177,13 +187,27 @@ def fix_source(src: bytes, language: Language, options: CheckOptions, path: str,
             code = by_fix[id(fix)].code
             result.fixed[code] = result.fixed.get(code, 0) + 1
         src = new
-        analysis = analyze(src, language, options.enabled, path)
+        # Reuse the tree of the check above: a parse of a big file costs tens of bytes per
+        # byte, and two at once double the peak.
+        analysis = analyze(src, language, options.enabled, path, tree=new_tree)
+        del new_tree
     else:
         # The cap was reached; converging on the last allowed pass is no failure.
         pending = [f.fix for f in analysis.findings if f.fix is not None and _fix_key(f) not in dropped]
         if choose(pending, options.unsafe_fixes)[1]:
             result.warnings.append(f"{path}: fixes still changing the file after {MAX_PASSES} passes; stopped")
     return src, analysis
+
+
+# The dataflow facts of a file hold reference cycles, so its tree (tens of bytes per source byte,
+# in C) is freed only when the cyclic collector runs, which may be many files later. Above this
+# size, collect at once; below it a collection costs more than the memory is worth.
+_COLLECT_ABOVE = 1 << 20
+
+
+def _release_big(src: bytes) -> None:
+    if len(src) > _COLLECT_ABOVE:
+        gc.collect()
 
 
 def _without_breaking_fixes(src: bytes, taken: list[Fix], by_fix: dict[int, Finding], before: int,
@@ -291,8 +315,17 @@ def _check_bytes(raw: bytes, language: Language, options: CheckOptions, result: 
     except RecursionError:
         result.error = f"{path}: internal error: nesting too deep to check"
         return []
+    except Exception as exc:  # a bug in notrig must cost this file, not the whole run
+        result.error = f"{path}: internal error: {type(exc).__name__}: {exc}"
+        result.fixed.clear()
+        return [result.error]
     result.findings = analysis.findings
-    result.warnings.extend(analysis.internal_errors)
+    result.warnings.extend(analysis.skipped)
+    if analysis.internal_errors:
+        # An error, not a warning: the file's report is incomplete, so the run must not pass.
+        messages = [result.error] if result.error else []
+        messages += analysis.internal_errors
+        result.error = "; ".join([messages[0]] + [m.removeprefix(f"{path}: ") for m in messages[1:]])
     result.source = src
     return analysis.internal_errors
 
@@ -318,7 +351,9 @@ def _restored(result: FileResult, hit: CachedAnalysis, raw: bytes) -> FileResult
 
 
 def _check_task(task: tuple[str, str, CheckOptions], cache: Cache | None = None) -> FileResult:
-    return check_file(*task, cache=cache)
+    result = check_file(*task, cache=cache)
+    _release_big(result.source)  # before the worker reads its next file
+    return result
 
 
 def cached_result(path: str, language_name: str, options: CheckOptions, cache: Cache) -> FileResult | None:
@@ -366,9 +401,26 @@ def run(tasks: Sequence[tuple[str, str, CheckOptions]], jobs: int, cache: Cache 
             yield _check_task(task, cache)
         return
     context = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
-        chunk = max(1, min(64, len(tasks) // (jobs * 8)))
-        yield from pool.map(partial(_check_task, cache=cache), tasks, chunksize=chunk)
+    done = 0
+    try:
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+            chunk = max(1, min(64, len(tasks) // (jobs * 8)))
+            for result in pool.map(partial(_check_task, cache=cache), tasks, chunksize=chunk):
+                yield result
+                done += 1
+    except BrokenProcessPool:
+        # A worker died (a crash in native code, or killed for memory). Check the files not yet
+        # reported each in a process of its own: the one that kills it is named, the rest go on.
+        for task in tasks[done:]:
+            yield _isolated(task, context, cache)
+
+
+def _isolated(task: tuple[str, str, CheckOptions], context: object, cache: Cache | None) -> FileResult:
+    try:
+        with ProcessPoolExecutor(max_workers=1, mp_context=context) as pool:  # type: ignore[arg-type]
+            return pool.submit(_check_task, task, cache).result()
+    except BrokenProcessPool:
+        return FileResult(task[0], error=f"{task[0]}: internal error: the process checking it died")
 
 
 def iter_results(results: Iterable[FileResult]) -> list[FileResult]:
