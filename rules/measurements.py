@@ -80,7 +80,8 @@ def explain(code: str) -> str:
                 lines.append(f"    speed, as written in each language: {speed_text(speed)}")
     runs = runs_of(code)
     if runs:
-        lines += ["", "Fixtures compiled and run before and after `notrig check --fix --unsafe-fixes`:"]
+        lines += ["", "Fixtures compiled and run before and after `notrig check --fix --unsafe-fixes`",
+                  "(native: against the original widened to long double; llvmpipe: its own trig's error):"]
         for run in runs:
             lines.append(f"    {run['language']}: {run['functions']} functions, {run['points']} inputs, "
                          f"agree within {number(run['max_error_eps'])} eps")
