@@ -1,0 +1,414 @@
+"""The fixtures compiled and run, before and after `notrig check --fix --unsafe-fixes`.
+
+For one fixture: copy it twice into a work folder, run the real `notrig` on one copy with
+every fix applied, and find (tree-sitter, notrig's own grammars) the functions whose text the
+fix changed. Each of those is called on the same sampled inputs in both versions — natively
+for C, C++ and CUDA-as-C++ (verify/native.py), as a compute shader on Mesa's llvmpipe for GLSL
+and for HLSL through SPIR-V and spirv-cross (verify/gpu.py) — and the two results must agree
+within the bound of the rule that rewrote it (values.compare says how agreement is measured).
+A changed function the harness cannot call is a failure, never a silent skip: what the fix
+wrote must have run. Fixtures that must not change (legitimate, ignore_file) are checked for
+that instead. Metal has no compiler here: its fixtures are parsed only (tests elsewhere).
+
+`measure()` gives the lead the figures per (rule, language) for rules/measured.json.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import zlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from notrig.linter.languages import LANGUAGES, language_for_path
+from verify import gpu, native
+from verify.functions import Function, SourceOutline, outline_file
+from verify.values import Agreement, Column, compare
+
+REPO = Path(__file__).resolve().parent.parent
+FIXTURES = REPO / "fixtures"
+REFERENCE = REPO / "rules" / "reference"
+RUN_LANGUAGES = ("c", "cpp", "cuda", "glsl", "hlsl")
+NO_COMPILER = {"metal": "no Metal compiler exists on Linux: Metal fixtures are parse-checked only"}
+
+# Agreement bound per rule, in eps of the result type relative to max(1, |before|), after the
+# original's own rounding noise is forgiven (values.compare). Set a bit above the maximum
+# measured over every fixture, language and NOTRIG_VERIFY_FULL=1 (see measure()); a rewrite
+# that drifts past it is a regression to look at.
+# Measured (2000 points per function, gcc/g++ -O2, glibc): NT101 0.96, NT102 1.7, NT103 2.0,
+# NT104 2.06 eps.
+RUN_BOUNDS = {"NT101": 2.0, "NT102": 4.0, "NT103": 4.0, "NT104": 4.0}  # C, C++, CUDA
+# On llvmpipe the original is far from exact by itself: Mesa's acos/asin/atan are
+# approximations good to about 1e-4 relative, and no rounding mode can be switched to measure
+# that, so these bounds are what the original's own error makes necessary.
+# Measured (Mesa llvmpipe, LLVM 15): NT101 2498, NT102 4842, NT103 1528, NT104 5280 eps.
+LLVMPIPE_BOUNDS = {"NT101": 4096.0, "NT102": 8192.0, "NT103": 2048.0, "NT104": 8192.0}
+# Where both results are this large they are both at the pole. Natively 1/eps (the default);
+# on llvmpipe the inaccurate angle smears a pole over |a| > 1/sqrt(eps) (tan(2*atan(1)) is
+# 1.5e5 there, not 1e7).
+POLE = {"native": None, "llvmpipe": float(2.0 ** 11.5)}
+NAN_AT_ORIGIN = frozenset({"NT103"})
+# Functions whose original is so ill-conditioned that no eps bound can hold: the angle's
+# rounding error is amplified by a factor the harness cannot see from the values (not a^2,
+# not an input). They still run and are reported; they must agree to ILL_CONDITIONED_RELATIVE.
+ILL_CONDITIONED = {
+    ("c/nt103.c", "divided"): "r / tan(atan2(y, x)) with theta near pi: the angle's error grows by cot^2",
+    ("cpp/nt103.cpp", "divided"): "r / tan(atan2(y, x)) with theta near pi: the angle's error grows by cot^2",
+    ("hlsl/nt102.hlsl", "divided"): "a / tan(asin(x)) for tiny x: llvmpipe's asin is off by up to 15% there",
+    ("glsl/nt102.comp", "divided"): "a / tan(acos(x)) near x = 0: llvmpipe's acos error grows by 1/x^2",
+}
+ILL_CONDITIONED_RELATIVE = 0.2
+# Fixtures whose whole point is that nothing changes.
+MUST_NOT_CHANGE = ("legitimate", "ignore_file")
+
+POINTS = 2_000  # per function in the default run
+POINTS_FULL = 100_000  # NOTRIG_VERIFY_FULL=1
+# A shader's own main reads and writes its buffers in place: one dispatch per point.
+ENTRY_POINTS = 256
+ENTRY_POINTS_FULL = 4_096
+EXACT_POINTS = (1.0, -1.0, 0.5, -0.5, 0.0)
+NOTRIG_TIMEOUT_S = 120
+
+
+def full_run() -> bool:
+    return os.environ.get("NOTRIG_VERIFY_FULL", "") == "1"
+
+
+def default_notrig() -> list[str]:
+    """The `notrig` console script of this interpreter's environment, else `python -m notrig`."""
+    beside = Path(sys.executable).parent / "notrig"
+    if beside.is_file() and os.access(beside, os.X_OK):
+        return [str(beside)]
+    return [sys.executable, "-m", "notrig"]
+
+
+# --- inputs -----------------------------------------------------------------------------
+
+
+def _log_uniform(rng: np.random.Generator, low: float, high: float, count: int) -> np.ndarray:
+    return np.exp(rng.uniform(np.log(low), np.log(high), count))
+
+
+def sample_column(count: int, rng: np.random.Generator) -> np.ndarray:
+    """One scalar input: a few exact points, then equal parts uniform in [-1, 1], clustered
+    at +-1 (1 - u, u log-uniform in [1e-7, 1e-1]), near 0, and wide magnitudes (1e-3..1e3),
+    each with both signs; shuffled so the parameters of one function mix the kinds."""
+    exact = np.array(EXACT_POINTS[: min(count, len(EXACT_POINTS))])
+    rest = count - len(exact)
+    parts = [rest // 4 + (1 if k < rest % 4 else 0) for k in range(4)]
+    sign = lambda n: rng.choice([-1.0, 1.0], n)  # noqa: E731
+    drawn = np.concatenate([
+        rng.uniform(-1.0, 1.0, parts[0]),
+        sign(parts[1]) * (1.0 - _log_uniform(rng, 1e-7, 1e-1, parts[1])),
+        sign(parts[2]) * _log_uniform(rng, 1e-7, 1e-1, parts[2]),
+        sign(parts[3]) * _log_uniform(rng, 1e-3, 1e3, parts[3]),
+    ])  # fmt: skip
+    return np.concatenate([exact, rng.permutation(drawn)])
+
+
+def sample_inputs(count: int, width: int, key: str) -> np.ndarray:
+    """(count, width) inputs, one column per scalar component, seeded by `key` (the fixture
+    and function) so every run, before and after, sees the same points."""
+    rng = np.random.default_rng(zlib.crc32(key.encode()))
+    if width == 0:
+        return np.zeros((count, 0))
+    return np.stack([sample_column(count, rng) for _ in range(width)], axis=1)
+
+
+# --- applying the fix -------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Finding:
+    code: str
+    row: int  # 0-based
+
+
+@dataclass
+class FixedCopy:
+    source: Path  # the fixture under fixtures/
+    language: str
+    original: Path  # copies in the work folder
+    fixed: Path
+    findings: list[Finding]
+    before: SourceOutline
+    after: SourceOutline
+
+
+def _notrig(notrig: Sequence[str], args: list[str], cwd: Path) -> subprocess.CompletedProcess[str]:
+    result = subprocess.run(
+        [*notrig, *args], capture_output=True, text=True, timeout=NOTRIG_TIMEOUT_S, cwd=cwd
+    )
+    if result.returncode not in (0, 1):  # 1 means findings; 2 is an error
+        raise native.HarnessError(f"notrig {' '.join(args)} exited {result.returncode}\n{result.stderr}")
+    return result
+
+
+def fix_copy(source: Path, language: str, workdir: Path, notrig: Sequence[str]) -> FixedCopy:
+    """Copy `source` twice and let the real notrig apply every fix to the second copy."""
+    original_dir, fixed_dir = workdir / "original", workdir / "fixed"
+    original_dir.mkdir(parents=True, exist_ok=True)
+    fixed_dir.mkdir(parents=True, exist_ok=True)
+    original = original_dir / source.name
+    fixed = fixed_dir / source.name
+    shutil.copyfile(source, original)
+    shutil.copyfile(source, fixed)
+    report = _notrig(notrig, ["check", "--output-format", "json", "--exit-zero", original.name], original_dir)
+    findings = [Finding(f["code"], f["location"]["row"] - 1) for f in json.loads(report.stdout or "[]")]
+    _notrig(notrig, ["check", "--fix", "--unsafe-fixes", "--exit-zero", fixed.name], fixed_dir)
+    grammar = LANGUAGES[language]
+    return FixedCopy(source, language, original, fixed, findings, outline_file(original, grammar), outline_file(fixed, grammar))
+
+
+def changed_functions(copy: FixedCopy) -> list[Function]:
+    """Functions of the original whose text the fix changed (or removed)."""
+    after = copy.after.by_name()
+    return [f for f in copy.before.functions if f.name not in after or after[f.name].text != f.text]
+
+
+def rules_of(function: Function, copy: FixedCopy) -> set[str]:
+    """The rules whose findings lie in the function or in a changed function it calls: a
+    kernel summing the results of rewritten helpers carries their rules' bounds."""
+    by_plain = {f.name.split("::")[-1]: f for f in copy.before.functions}
+    seen: set[str] = set()
+    rules: set[str] = set()
+    pending = [function]
+    while pending:
+        current = pending.pop()
+        if current.name in seen:
+            continue
+        seen.add(current.name)
+        rules |= {f.code for f in copy.findings if current.start_row <= f.row <= current.end_row}
+        pending += [by_plain[c] for c in current.calls if c in by_plain]
+    return rules
+
+
+def rule_from_name(path: Path) -> str:
+    """nt102.c -> NT102: what a fixture is about when its own findings say nothing."""
+    stem = path.name.split(".")[0]
+    return stem.upper() if stem.lower().startswith("nt") else ""
+
+
+# --- running ----------------------------------------------------------------------------
+
+
+@dataclass
+class FunctionResult:
+    name: str
+    rules: list[str]
+    bound: float
+    agreement: Agreement
+    worst_input: list[float] = field(default_factory=list)
+    ill_conditioned: str = ""  # why the original cannot be held to an eps bound (see ILL_CONDITIONED)
+
+    @property
+    def passed(self) -> bool:
+        a = self.agreement
+        return not a.mismatched_shape and bool(a.max_error_eps <= self.bound)
+
+
+@dataclass
+class FixtureReport:
+    fixture: str  # "c/nt101.c"
+    language: str
+    changed: list[str] = field(default_factory=list)
+    results: list[FunctionResult] = field(default_factory=list)
+    not_run: list[str] = field(default_factory=list)  # "name: why"
+    unchanged_required: bool = False
+    fixed_matches_expected: bool | None = None  # the fix's output against the .fixed file
+
+    @property
+    def failures(self) -> list[FunctionResult]:
+        return [r for r in self.results if not r.passed]
+
+    def describe(self) -> str:
+        lines = [f"{self.fixture}: {len(self.changed)} changed, {len(self.results)} run"]
+        for r in self.results:
+            a = r.agreement
+            line = (
+                f"  {r.name} [{','.join(r.rules)} <= {r.bound:g}{' ILL-CONDITIONED' if r.ill_conditioned else ''}]: {a.points} points, "
+                f"{a.nan_skipped} NaN-skipped, {a.poles} poles, {a.within_noise} within noise, "
+                f"{a.allowed_nan} origin NaN, max {a.max_error_eps:.3g} eps (plain {a.max_plain_eps:.3g})"
+            )
+            if a.mismatched_shape:
+                line += f" SHAPE: {a.mismatched_shape}"
+            elif not r.passed:
+                line += (
+                    f" FAIL at point {a.worst_point} input {r.worst_input} component {a.worst_column}:"
+                    f" a={a.worst_a} b={a.worst_b}"
+                )
+            lines.append(line)
+        lines += [f"  NOT RUN {n}" for n in self.not_run]
+        return "\n".join(lines)
+
+
+def _bound(rules: set[str], backend: str) -> float:
+    table = RUN_BOUNDS if backend == "native" else LLVMPIPE_BOUNDS
+    return max((table[r] for r in rules if r in table), default=min(table.values()))
+
+
+def _documented_nan(rules: set[str], points: int) -> np.ndarray | None:
+    """Where a rewrite may turn a number into NaN as the catalog documents: NT103 at the
+    origin, atan2(0, 0) = 0 against y/hypot(x, y) = 0/0. The exact points give every input
+    the same value, which puts atan2's arguments at the origin ((0, 0), or (a - b, c + 1)
+    at -1); no other point is forgiven."""
+    if not rules & NAN_AT_ORIGIN:
+        return None
+    mask = np.zeros(points, dtype=bool)
+    mask[: len(EXACT_POINTS)] = True
+    return mask
+
+
+def run_fixture(
+    source: Path, language: str, workdir: Path, notrig: Sequence[str] | None = None, points: int | None = None
+) -> FixtureReport:
+    """Fix a copy of `source`, run every changed function before and after, compare."""
+    if language in NO_COMPILER:
+        raise native.ToolMissing(NO_COMPILER[language])
+    notrig = list(notrig) if notrig is not None else default_notrig()
+    points = points or (POINTS_FULL if full_run() else POINTS)
+    entry_points = min(points, ENTRY_POINTS_FULL if full_run() else ENTRY_POINTS)
+    copy = fix_copy(source, language, workdir, notrig)
+    report = FixtureReport(
+        fixture=source.relative_to(FIXTURES).as_posix() if source.is_relative_to(FIXTURES) else source.name,
+        language=language,
+        unchanged_required=source.name.split(".")[0] in MUST_NOT_CHANGE,
+    )
+    expected = source.with_name(source.name + ".fixed")
+    if expected.is_file():
+        report.fixed_matches_expected = copy.fixed.read_bytes() == expected.read_bytes()
+    changed = changed_functions(copy)
+    report.changed = [f.name for f in changed]
+    if not changed:
+        return report
+    include_dirs = [source.parent.resolve(), REFERENCE]
+    if language in ("glsl", "hlsl"):
+        runs = gpu.run_both(language, copy.original, copy.fixed, changed, copy.before, copy.after,
+                            points, entry_points, include_dirs, workdir, str(source))  # fmt: skip
+    else:
+        runs = _run_native_both(language, copy, changed, points, include_dirs, workdir, str(source))
+    backend = "llvmpipe" if language in ("glsl", "hlsl") else "native"
+    for name, outcome in runs:
+        if isinstance(outcome, str):
+            report.not_run.append(f"{name}: {outcome}")
+            continue
+        before, after, inputs = outcome
+        function = next(f for f in changed if name == f.name or name.startswith(f.name + "<"))
+        rules = rules_of(function, copy) or {rule_from_name(source)} - {""}
+        bound = _bound(rules, backend)
+        ill = ILL_CONDITIONED.get((report.fixture, name), "")
+        if ill and before:
+            bound = ILL_CONDITIONED_RELATIVE / before[0].eps
+        allow_nan = _documented_nan(rules, len(inputs))
+        scale = np.max(np.abs(inputs), axis=1) if inputs.shape[1] else None
+        agreement = compare(before, after, bound, POLE[backend], allow_nan, scale)
+        worst = [float(v) for v in inputs[agreement.worst_point]] if agreement.worst_point >= 0 else []
+        report.results.append(FunctionResult(name, sorted(rules), bound, agreement, worst, ill))
+    return report
+
+
+RunOutcome = "tuple[list[Column], list[Column], np.ndarray] | str"
+
+
+def _with_noise(nearest: list[list[Column]], others: list[list[list[Column]]]) -> list[list[Column]]:
+    """The original's columns, each with its spread over the other rounding modes."""
+    for k, columns in enumerate(nearest):
+        for j, column in enumerate(columns):
+            spread = np.zeros(len(column.values), dtype=np.longdouble)
+            for run in others:
+                other = run[k][j].values
+                with np.errstate(invalid="ignore"):
+                    moved = np.abs(other - column.values)
+                unstable = np.isfinite(column.values) & ~np.isfinite(other)
+                spread = np.maximum(spread, np.where(unstable, np.inf, np.nan_to_num(moved, nan=0.0)))
+            column.noise = spread
+    return nearest
+
+
+def _run_native_both(
+    language: str, copy: FixedCopy, changed: list[Function], points: int,
+    include_dirs: list[Path], workdir: Path, key: str,
+) -> list[tuple[str, RunOutcome]]:  # fmt: skip
+    cpp = language != "c"
+    outcomes: list[tuple[str, RunOutcome]] = []
+    runnable: list[native.Call] = []
+    after_names = copy.after.by_name()
+    for function in changed:
+        if function.name not in after_names:
+            outcomes.append((function.name, "the fix removed this function"))
+            continue
+        for call in native.calls_for(function):
+            reason = native.unsupported(call, copy.before, cpp)
+            if reason:
+                outcomes.append((call.label, reason))
+            else:
+                runnable.append(call)
+    if not runnable:
+        return outcomes
+    inputs = [sample_inputs(points, native.input_width(c, copy.before, cpp), f"{key}:{c.label}") for c in runnable]
+    exe = native.build_driver(language, copy.original, runnable, copy.before, include_dirs, workdir / "run-original")
+    before = native.run_driver(exe, runnable, inputs)
+    # The original again in the other rounding modes: how far its own result can move.
+    others = [native.run_driver(exe, runnable, inputs, mode) for mode in native.ROUNDING_MODES[1:]]
+    before = _with_noise(before, others)
+    after_calls = [native.Call(c.label, after_names[c.function.name], c.substitution) for c in runnable]
+    exe = native.build_driver(language, copy.fixed, after_calls, copy.after, include_dirs, workdir / "run-fixed")
+    after = native.run_driver(exe, after_calls, inputs)
+    outcomes += [(c.label, (b, a, x)) for c, b, a, x in zip(runnable, before, after, inputs)]
+    return outcomes
+
+
+# --- the fixtures and the figures -------------------------------------------------------
+
+
+def fixture_sources(languages: Sequence[str] = RUN_LANGUAGES) -> list[tuple[Path, str]]:
+    """(path, language) of every fixture source in the given language folders."""
+    found = []
+    for language in languages:
+        folder = FIXTURES / language
+        if folder.is_dir():
+            for path in sorted(folder.rglob("*")):
+                if path.is_file() and language_for_path(path) is not None:
+                    found.append((path, language))
+    return found
+
+
+def summarize(reports: Sequence[FixtureReport]) -> dict[tuple[str, str], dict[str, float]]:
+    """Per (rule, language): how many functions and points were compared, the worst error."""
+    table: dict[tuple[str, str], dict[str, float]] = {}
+    for report in reports:
+        for result in report.results:
+            for rule in result.rules:
+                if rule not in RUN_BOUNDS:  # NT900 (unused suppression) rewrites no arithmetic
+                    continue
+                row = table.setdefault(
+                    (rule, report.language),
+                    {"functions": 0, "points": 0, "max_error_eps": 0.0, "max_plain_eps": 0.0, "ill_conditioned": 0},
+                )
+                row["functions"] += 1
+                row["points"] += result.agreement.points
+                if result.ill_conditioned:  # held to a relative bound, kept out of the eps figures
+                    row["ill_conditioned"] += 1
+                    continue
+                row["max_error_eps"] = max(row["max_error_eps"], result.agreement.max_error_eps)
+                row["max_plain_eps"] = max(row["max_plain_eps"], result.agreement.max_plain_eps)
+    return table
+
+
+def measure(workdir: Path, notrig: Sequence[str] | None = None, points: int | None = None) -> dict[tuple[str, str], dict[str, float]]:
+    """Run every runnable fixture and summarize: the figures for rules/measured.json.
+    Languages whose tools are missing are left out of the table (not guessed)."""
+    reports = []
+    for k, (path, language) in enumerate(fixture_sources()):
+        try:
+            reports.append(run_fixture(path, language, workdir / f"{k}-{path.name}", notrig, points))
+        except native.ToolMissing:
+            continue
+    return summarize(reports)
