@@ -38,16 +38,15 @@ REFERENCE = REPO / "rules" / "reference"
 RUN_LANGUAGES = ("c", "cpp", "cuda", "glsl", "hlsl")
 NO_COMPILER = {"metal": "no Metal compiler exists on Linux: Metal fixtures are parse-checked only"}
 
-# Agreement bound per rule, in eps of the result type relative to max(1, |before|), after the
-# original's own rounding noise is forgiven (values.compare). Set a bit above the maximum
-# measured over every fixture, language and NOTRIG_VERIFY_FULL=1 (see measure()); a rewrite
-# that drifts past it is a regression to look at.
-# Measured (2000 points per function, gcc/g++ -O2, glibc): NT101 0.96, NT102 1.7, NT103 2.0,
-# NT104 2.06 eps.
-RUN_BOUNDS = {"NT101": 2.0, "NT102": 4.0, "NT103": 4.0, "NT104": 4.0}  # C, C++, CUDA
+# Agreement bound per rule, in eps of the result type relative to max(1, |before|), once what
+# the original is off by itself is accounted for (values.compare: natively against the original
+# widened to long double). Set a bit above the maximum measured over every fixture and
+# language with NOTRIG_VERIFY_FULL=1 (see measure()); a rewrite past it is a regression.
+# Measured, 2000 points (gcc/g++ 12 -O2, glibc): NT101 1.54, NT102 1.95, NT103 2.73, NT104 1.14.
+RUN_BOUNDS = {"NT101": 4.0, "NT102": 4.0, "NT103": 4.0, "NT104": 4.0}  # C, C++, CUDA
 # On llvmpipe the original is far from exact by itself: Mesa's acos/asin/atan are
-# approximations good to about 1e-4 relative, and no rounding mode can be switched to measure
-# that, so these bounds are what the original's own error makes necessary.
+# approximations good to about 1e-4 relative, and no wider type has trig functions there to
+# show where the exact answer lies, so these bounds are what that error makes necessary.
 # Measured (Mesa llvmpipe, LLVM 15): NT101 2498, NT102 4842, NT103 1528, NT104 5280 eps.
 LLVMPIPE_BOUNDS = {"NT101": 4096.0, "NT102": 8192.0, "NT103": 2048.0, "NT104": 8192.0}
 # Where both results are this large they are both at the pole. Natively 1/eps (the default);
@@ -55,12 +54,11 @@ LLVMPIPE_BOUNDS = {"NT101": 4096.0, "NT102": 8192.0, "NT103": 2048.0, "NT104": 8
 # 1.5e5 there, not 1e7).
 POLE = {"native": None, "llvmpipe": float(2.0 ** 11.5)}
 NAN_AT_ORIGIN = frozenset({"NT103"})
-# Functions whose original is so ill-conditioned that no eps bound can hold: the angle's
-# rounding error is amplified by a factor the harness cannot see from the values (not a^2,
-# not an input). They still run and are reported; they must agree to ILL_CONDITIONED_RELATIVE.
+# Functions whose original on llvmpipe is so far off that no eps bound can hold, by a factor the
+# harness cannot see from the values (not a^2, not an input). They still run and are
+# reported; they must agree to ILL_CONDITIONED_RELATIVE. Natively the long double reference
+# makes such a list unnecessary.
 ILL_CONDITIONED = {
-    ("c/nt103.c", "divided"): "r / tan(atan2(y, x)) with theta near pi: the angle's error grows by cot^2",
-    ("cpp/nt103.cpp", "divided"): "r / tan(atan2(y, x)) with theta near pi: the angle's error grows by cot^2",
     ("hlsl/nt102.hlsl", "divided"): "a / tan(asin(x)) for tiny x: llvmpipe's asin is off by up to 15% there",
     ("glsl/nt102.comp", "divided"): "a / tan(acos(x)) near x = 0: llvmpipe's acos error grows by 1/x^2",
 }
@@ -234,7 +232,7 @@ class FixtureReport:
             a = r.agreement
             line = (
                 f"  {r.name} [{','.join(r.rules)} <= {r.bound:g}{' ILL-CONDITIONED' if r.ill_conditioned else ''}]: {a.points} points, "
-                f"{a.nan_skipped} NaN-skipped, {a.poles} poles, {a.within_noise} within noise, "
+                f"{a.nan_skipped} NaN-skipped, {a.poles} poles, {a.closer} closer to long double, "
                 f"{a.allowed_nan} origin NaN, max {a.max_error_eps:.3g} eps (plain {a.max_plain_eps:.3g})"
             )
             if a.mismatched_shape:
@@ -299,7 +297,9 @@ def run_fixture(
         if isinstance(outcome, str):
             report.not_run.append(f"{name}: {outcome}")
             continue
-        before, after, inputs = outcome
+        before, after, inputs, wide = outcome
+        if wide is not None and [len(c.values) for c in wide] != [len(c.values) for c in before]:
+            wide = None
         function = next(f for f in changed if name == f.name or name.startswith(f.name + "<"))
         rules = rules_of(function, copy) or {rule_from_name(source)} - {""}
         bound = _bound(rules, backend)
@@ -308,28 +308,14 @@ def run_fixture(
             bound = ILL_CONDITIONED_RELATIVE / before[0].eps
         allow_nan = _documented_nan(rules, len(inputs))
         scale = np.max(np.abs(inputs), axis=1) if inputs.shape[1] else None
-        agreement = compare(before, after, bound, POLE[backend], allow_nan, scale)
+        agreement = compare(before, after, bound, POLE[backend], allow_nan, wide, scale)
         worst = [float(v) for v in inputs[agreement.worst_point]] if agreement.worst_point >= 0 else []
         report.results.append(FunctionResult(name, sorted(rules), bound, agreement, worst, ill))
     return report
 
 
-RunOutcome = "tuple[list[Column], list[Column], np.ndarray] | str"
-
-
-def _with_noise(nearest: list[list[Column]], others: list[list[list[Column]]]) -> list[list[Column]]:
-    """The original's columns, each with its spread over the other rounding modes."""
-    for k, columns in enumerate(nearest):
-        for j, column in enumerate(columns):
-            spread = np.zeros(len(column.values), dtype=np.longdouble)
-            for run in others:
-                other = run[k][j].values
-                with np.errstate(invalid="ignore"):
-                    moved = np.abs(other - column.values)
-                unstable = np.isfinite(column.values) & ~np.isfinite(other)
-                spread = np.maximum(spread, np.where(unstable, np.inf, np.nan_to_num(moved, nan=0.0)))
-            column.noise = spread
-    return nearest
+# (before, after, inputs, long double reference or None), or why it could not run.
+RunOutcome = "tuple[list[Column], list[Column], np.ndarray, list[Column] | None] | str"
 
 
 def _run_native_both(
@@ -355,14 +341,24 @@ def _run_native_both(
     inputs = [sample_inputs(points, native.input_width(c, copy.before, cpp), f"{key}:{c.label}") for c in runnable]
     exe = native.build_driver(language, copy.original, runnable, copy.before, include_dirs, workdir / "run-original")
     before = native.run_driver(exe, runnable, inputs)
-    # The original again in the other rounding modes: how far its own result can move.
-    others = [native.run_driver(exe, runnable, inputs, mode) for mode in native.ROUNDING_MODES[1:]]
-    before = _with_noise(before, others)
     after_calls = [native.Call(c.label, after_names[c.function.name], c.substitution) for c in runnable]
     exe = native.build_driver(language, copy.fixed, after_calls, copy.after, include_dirs, workdir / "run-fixed")
     after = native.run_driver(exe, after_calls, inputs)
-    outcomes += [(c.label, (b, a, x)) for c, b, a, x in zip(runnable, before, after, inputs)]
+    wide = _wide_reference(language, copy, runnable, inputs, include_dirs, workdir)
+    outcomes += [(c.label, (b, a, x, w)) for c, b, a, x, w in zip(runnable, before, after, inputs, wide)]
     return outcomes
+
+
+def _wide_reference(
+    language: str, copy: FixedCopy, calls: list[native.Call], inputs: list[np.ndarray],
+    include_dirs: list[Path], workdir: Path,
+) -> list[list[Column] | None]:  # fmt: skip
+    """The original run in long double (verify/widen.py); None per call where it cannot be."""
+    try:
+        exe = native.build_driver(language, copy.original, calls, copy.before, include_dirs, workdir / "run-wide", wide=True)
+        return list(native.run_driver(exe, calls, inputs))
+    except native.HarnessError:
+        return [None] * len(calls)
 
 
 # --- the fixtures and the figures -------------------------------------------------------

@@ -310,12 +310,12 @@ def run_both(
     language: str, original: Path, fixed: Path, changed: list[Function],
     before: SourceOutline, after: SourceOutline, points: int, entry_points: int,
     include_dirs: list[Path], workdir: Path, key: str,
-) -> list[tuple[str, tuple[list[Column], list[Column], np.ndarray] | str]]:  # fmt: skip
+) -> list[tuple[str, tuple[list[Column], list[Column], np.ndarray, None] | str]]:  # fmt: skip
     """Run every changed function of a shader fixture before and after the fix."""
     from verify.execute import sample_inputs  # one sampler for every backend
 
     after_names = after.by_name()
-    outcomes: list[tuple[str, tuple[list[Column], list[Column], np.ndarray] | str]] = []
+    outcomes: list[tuple[str, tuple[list[Column], list[Column], np.ndarray, None] | str]] = []
     plans_before: list[Plan] = []
     plans_after: list[Plan] = []
     for function in changed:
@@ -324,7 +324,7 @@ def run_both(
             inputs = sample_inputs(entry_points, width, f"{key}:{ENTRY}")
             a = _entry_run(language, original, inputs, include_dirs, workdir / "entry-original")
             b = _entry_run(language, fixed, inputs, include_dirs, workdir / "entry-fixed")
-            outcomes.append((ENTRY, (a, b, inputs)))
+            outcomes.append((ENTRY, (a, b, inputs, None)))
             continue
         if function.name not in after_names:
             outcomes.append((function.name, "the fix removed this function"))
@@ -339,5 +339,5 @@ def run_both(
         inputs = [sample_inputs(points, p.in_width, f"{key}:{p.function.name}") for p in plans_before]
         a_runs = _version_runs(language, original, plans_before, inputs, include_dirs, workdir / "run-original")
         b_runs = _version_runs(language, fixed, plans_after, inputs, include_dirs, workdir / "run-fixed")
-        outcomes += [(p.function.name, (a, b, x)) for p, a, b, x in zip(plans_before, a_runs, b_runs, inputs)]
+        outcomes += [(p.function.name, (a, b, x, None)) for p, a, b, x in zip(plans_before, a_runs, b_runs, inputs)]
     return outcomes

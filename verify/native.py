@@ -26,6 +26,7 @@ import numpy as np
 
 from verify.functions import Function, Param, SourceOutline
 from verify.values import EPS, Column
+from verify.widen import WIDE, prelude, widen_source
 
 SCALARS = ("float", "double", "long double")
 GLM_VECTORS = {"glm::vec2": 2, "glm::vec3": 3, "glm::vec4": 4}
@@ -34,7 +35,6 @@ POINTER_ELEMENTS = 4  # elements behind a pointer parameter (the kernels touch d
 TEMPLATE_TYPES = ("float", "double")
 CUDA_QUALIFIERS = ("-D__global__=", "-D__device__=", "-D__host__=", "-D__forceinline__=inline")
 PRINTS = re.compile(r"\b(printf|puts|fprintf|cout)\b")
-ROUNDING_MODES = (0, 1, 2, 3)  # nearest, upward, downward, toward zero (the driver's argv[4])
 COMPILE_TIMEOUT_S = 120
 RUN_TIMEOUT_S = 120
 _TAGS = {"float": "f", "double": "d", "long double": "l"}
@@ -121,13 +121,20 @@ def input_width(call: Call, outline: SourceOutline, cpp: bool) -> int:
     return width
 
 
-def _build(type_text: str, var: str, outline: SourceOutline, cpp: bool) -> list[str]:
-    """Statements declaring `var` of this type from the next inputs, read in order."""
+def _held(type_text: str, wide: bool) -> str:
+    """The type a driver variable has: a widened fixture takes its scalars as long double."""
+    return WIDE if wide and type_text in SCALARS else type_text
+
+
+def _build(type_text: str, var: str, outline: SourceOutline, cpp: bool, wide: bool) -> list[str]:
+    """Statements declaring `var` of this type from the next inputs, read in order. Each
+    input is rounded to the original's component type first, so a widened fixture sees
+    exactly the values the original saw."""
     parts = _components(type_text, outline, cpp) or []
     lines = [f"    {t} {var}_{k} = ({t})nt_next();" for k, t in enumerate(parts)]
     values = ", ".join(f"{var}_{k}" for k in range(len(parts)))
     if type_text in SCALARS:
-        lines.append(f"    {type_text} {var} = {var}_0;")
+        lines.append(f"    {_held(type_text, wide)} {var} = {var}_0;")
     elif type_text in GLM_VECTORS:
         lines.append(f"    {type_text} {var}({values});")
     else:
@@ -135,13 +142,13 @@ def _build(type_text: str, var: str, outline: SourceOutline, cpp: bool) -> list[
     return lines
 
 
-def _call_body(index: int, call: Call, outline: SourceOutline, cpp: bool) -> str:
+def _call_body(index: int, call: Call, outline: SourceOutline, cpp: bool, wide: bool) -> str:
     function = call.function
     lines: list[str] = []
     args: list[str] = []
     readback: list[str] = []
     if function.owner:
-        lines += _build(function.owner, "self", outline, cpp)
+        lines += _build(function.owner, "self", outline, cpp, wide)
     for k, param in enumerate(function.params):
         held = call.resolve(param.type)
         var = f"p{k}"
@@ -149,13 +156,13 @@ def _call_body(index: int, call: Call, outline: SourceOutline, cpp: bool) -> str
             args.append("1")
             continue
         if param.passing == "pointer":
-            lines.append(f"    {held} {var}[{POINTER_ELEMENTS}];")
+            lines.append(f"    {_held(held, wide)} {var}[{POINTER_ELEMENTS}];")
             for e in range(POINTER_ELEMENTS):
-                lines += _build(held, f"{var}e{e}", outline, cpp)
+                lines += _build(held, f"{var}e{e}", outline, cpp, wide)
                 lines.append(f"    {var}[{e}] = {var}e{e};")
                 readback.append(f"{var}[{e}]")
         else:
-            lines += _build(held, var, outline, cpp)
+            lines += _build(held, var, outline, cpp, wide)
             if param.passing == "reference":
                 readback.append(var)
         args.append(var)
@@ -166,14 +173,10 @@ def _call_body(index: int, call: Call, outline: SourceOutline, cpp: bool) -> str
     if prints:
         lines.append(f'    printf("\\n@@ {index} %ld\\n", nt_point);')
     returns = call.resolve(function.returns)
-    # Only the call itself runs in the requested rounding mode: the inputs were converted,
-    # and the results are written, in round-to-nearest.
-    lines.append("    fesetround(nt_rounding);")
     if returns == "void":
         lines.append(f"    {invocation};")
     else:
-        lines.append(f"    {'auto' if cpp else returns} nt_r = {invocation};")
-    lines.append("    fesetround(FE_TONEAREST);")
+        lines.append(f"    {'auto' if cpp else f'__typeof__({invocation})'} nt_r = {invocation};")
     if returns != "void":
         lines.append("    nt_put(nt_r);")
     lines += [f"    nt_put({r});" for r in readback]
@@ -208,24 +211,26 @@ def _puts(outline: SourceOutline, cpp: bool) -> str:
             lines.append(f"static void nt_put(const {s.name} &v) {{ {fields} }}")
         return "\n".join(plain + lines)
     cases = ["float: nt_put_f", "double: nt_put_d", "long double: nt_put_l"]
-    lines = []
+    # Members go through the scalar selection: a widened fixture's members are long double.
+    lines = [f"#define nt_put_scalar(x) _Generic((x), {', '.join(cases)})(x)"]
     for k, s in enumerate(structs):
-        selectors = " ".join(f"nt_put_{_TAGS[f.type]}(v.{f.name});" for f in s.fields)
+        selectors = " ".join(f"nt_put_scalar(v.{f.name});" for f in s.fields)
         lines.append(f"static void nt_put_s{k}({s.name} v) {{ {selectors} }}")
         cases.append(f"{s.name}: nt_put_s{k}")
     lines.append(f"#define nt_put(x) _Generic((x), {', '.join(cases)})(x)")
     return "\n".join(plain + lines)
 
 
-def driver_source(fixture: Path, calls: list[Call], outline: SourceOutline, cpp: bool) -> str:
-    """The driver: the fixture, then one function per call, then main reading the inputs."""
-    bodies = "\n".join(_call_body(k, call, outline, cpp) for k, call in enumerate(calls))
+def driver_source(fixture: Path, calls: list[Call], outline: SourceOutline, cpp: bool, wide: bool = False) -> str:
+    """The driver: the fixture, then one function per call, then main reading the inputs.
+    `wide`: the fixture is a widened copy (verify/widen.py), `outline` still the original's."""
+    bodies = "\n".join(_call_body(k, call, outline, cpp, wide) for k, call in enumerate(calls))
+    before = prelude("c" if not cpp else "cpp") if wide else ""
     dispatch = "\n".join(f"        case {k}: nt_call_{k}(i); break;" for k in range(len(calls)))
     return f"""/* Generated by verify/native.py: calls functions of {fixture.name} on inputs from a file. */
-#include <fenv.h>
 #include <stdio.h>
 #include <stdlib.h>
-#define main nt_fixture_main
+{before}#define main nt_fixture_main
 #include "{fixture}"
 #undef main
 #include <stdio.h>
@@ -233,18 +238,14 @@ def driver_source(fixture: Path, calls: list[Call], outline: SourceOutline, cpp:
 
 static FILE *nt_out;
 static const double *nt_in;
-static int nt_rounding = FE_TONEAREST;
 static double nt_next(void) {{ return *nt_in++; }}
 {_puts(outline, cpp)}
 
 {bodies}
-/* argv: input file (float64, the calls' points one after the other), output file, points,
-   rounding mode (0 nearest, 1 upward, 2 downward, 3 toward zero). */
+/* argv: input file (float64, the calls' points one after the other), output file, points. */
 int main(int argc, char **argv)
 {{
-    if (argc != 5) return 2;
-    const int modes[4] = {{FE_TONEAREST, FE_UPWARD, FE_DOWNWARD, FE_TOWARDZERO}};
-    nt_rounding = modes[atoi(argv[4]) & 3];
+    if (argc != 4) return 2;
     FILE *in = fopen(argv[1], "rb");
     if (!in) return 3;
     fseek(in, 0, SEEK_END);
@@ -278,8 +279,8 @@ def compile_command(language: str, driver: Path, exe: Path, include_dirs: list[P
     # undefined references (one section per function, unreferenced sections collected).
     link = ["-ffunction-sections", "-fdata-sections", "-Wl,--gc-sections", "-lm"]
     if language == "c":
-        return [tool("gcc"), "-std=c11", "-O2", "-frounding-math", "-w", *includes, "-x", "c", str(driver), "-o", str(exe), *link]
-    common = [tool("g++"), "-std=c++17", "-O2", "-frounding-math", "-w", *includes]
+        return [tool("gcc"), "-std=c11", "-O2", "-w", *includes, "-x", "c", str(driver), "-o", str(exe), *link]
+    common = [tool("g++"), "-std=c++17", "-O2", "-w", *includes]
     if language == "cuda":
         common += list(CUDA_QUALIFIERS)
     return [*common, "-x", "c++", str(driver), "-o", str(exe), *link]
@@ -357,12 +358,18 @@ def parse_outputs(text: str, stdout: str, calls: list[Call], points: int) -> lis
 
 
 def build_driver(
-    language: str, fixture: Path, calls: list[Call], outline: SourceOutline, include_dirs: list[Path], workdir: Path
-) -> Path:
-    """Write and compile the driver for `fixture`; returns the executable."""
+    language: str, fixture: Path, calls: list[Call], outline: SourceOutline, include_dirs: list[Path],
+    workdir: Path, wide: bool = False,
+) -> Path:  # fmt: skip
+    """Write and compile the driver for `fixture` (for a long double copy of it when `wide`);
+    returns the executable."""
     workdir.mkdir(parents=True, exist_ok=True)
+    if wide:
+        widened = workdir / fixture.name
+        widened.write_text(widen_source(fixture.read_text(encoding="utf-8"), language), encoding="utf-8")
+        fixture = widened
     driver = workdir / ("driver.c" if language == "c" else "driver.cpp")
-    driver.write_text(driver_source(fixture.resolve(), calls, outline, language != "c"), encoding="utf-8")
+    driver.write_text(driver_source(fixture.resolve(), calls, outline, language != "c", wide), encoding="utf-8")
     exe = workdir / "driver"
     command = compile_command(language, driver, exe, include_dirs)
     built = subprocess.run(command, capture_output=True, text=True, timeout=COMPILE_TIMEOUT_S)
@@ -371,15 +378,15 @@ def build_driver(
     return exe
 
 
-def run_driver(exe: Path, calls: list[Call], inputs: list[np.ndarray], rounding: int = 0) -> list[list[Column]]:
-    """Run a driver on the inputs (one (points, width) array per call) in one rounding mode
-    (ROUNDING_MODES); returns each call's output columns."""
+def run_driver(exe: Path, calls: list[Call], inputs: list[np.ndarray]) -> list[list[Column]]:
+    """Run a driver on the inputs (one (points, width) array per call); returns each call's
+    output columns."""
     points = inputs[0].shape[0] if inputs else 0
     blob = exe.parent / "inputs.f64"
     blob.write_bytes(b"".join(np.ascontiguousarray(x, dtype=np.float64).tobytes() for x in inputs))
-    out = exe.parent / f"outputs-{rounding}.txt"
+    out = exe.parent / "outputs.txt"
     ran = subprocess.run(
-        [str(exe), str(blob), str(out), str(points), str(rounding)],
+        [str(exe), str(blob), str(out), str(points)],
         capture_output=True, text=True, timeout=RUN_TIMEOUT_S,
     )  # fmt: skip
     if ran.returncode != 0:

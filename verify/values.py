@@ -27,11 +27,6 @@ class Column:
     # Absolute difference forgiven before measuring: a printed "%f" value can flip its last
     # digit on a last-bit change, so one unit of the printed resolution is not an error.
     slack: float = 0.0
-    # The original's own rounding noise per point (absolute), where it could be measured:
-    # how far its result moves when the same code runs with the other IEEE rounding modes.
-    # Near a pole an angle's last bit is worth many digits of the result; a rewrite that
-    # removed the angle cannot be expected to agree more closely than the original with itself.
-    noise: np.ndarray | None = None
 
 
 @dataclass
@@ -42,14 +37,25 @@ class Agreement:
     nan_skipped: int = 0  # points with some component of a NaN or infinite (not compared)
     poles: int = 0  # components where a and b were both beyond the pole threshold
     allowed_nan: int = 0  # components where b is NaN at a documented singularity
-    within_noise: int = 0  # components past the bound only by less than the original's noise
+    closer: int = 0  # components past the bound where b was no farther from the reference than a
     max_error_eps: float = 0.0  # the measure that decides (see compare)
-    max_plain_eps: float = 0.0  # |a - b| / (eps * max(1, |a|)), after noise: for the record
+    max_plain_eps: float = 0.0  # |a - b| / (eps * max(1, |a|)) at compared points: for the record
     worst_point: int = -1
     worst_column: int = -1
     worst_a: list[str] = field(default_factory=list)
     worst_b: list[str] = field(default_factory=list)
     mismatched_shape: str = ""  # a and b gave different numbers of components
+
+
+REFERENCE_SLACK = 2.0**-8
+REFERENCE_ULPS = 4.0
+
+
+def _angle_scale(va: np.ndarray, inputs: np.ndarray | None) -> np.ndarray:
+    """max(1, |a|, a^2, |input|): what an absolute angle error of one eps can become."""
+    with np.errstate(over="ignore"):
+        scale = np.maximum(np.maximum(1, np.abs(va)), va * va)
+    return scale if inputs is None else np.maximum(scale, inputs.astype(np.longdouble))
 
 
 def _show(column: Column, point: int) -> str:
@@ -58,31 +64,29 @@ def _show(column: Column, point: int) -> str:
     return repr(float(value)) if column.eps >= EPS["double"] else str(value)
 
 
-NOISE_FACTOR = 2.0  # the spread over rounding modes estimates one rounding flip; allow two
-
-
 def compare(
     a: list[Column], b: list[Column], bound: float = np.inf, pole: float | None = None,
-    allow_nan: np.ndarray | None = None, input_scale: np.ndarray | None = None,
+    allow_nan: np.ndarray | None = None, reference: list[Column] | None = None,
+    angle_scale: np.ndarray | None = None,
 ) -> Agreement:  # fmt: skip
     """The error of b against a, in eps of each component's type, relative to max(1, |a|).
 
     Where a is NaN or infinite the original had no finite answer to keep (the catalog lets a
-    rewrite return a number where the original gave NaN); where |a| and |b| both exceed 1/eps
-    (or `pole`, when given), both are "at the pole" (tan of a rounded pi/2 is finite, the
-    rewrite may be inf): those agree whatever their signs, since which side of pi/2 the
-    original's angle rounded to decides its sign. Where a column carries the original's noise,
-    twice that is forgiven first; `bound` only decides what is counted as within_noise.
-    A finite a that became NaN is the worst error, except at the points `allow_nan` marks
-    (a singularity the catalog documents), where it is counted as allowed_nan.
+    rewrite return a number where the original gave NaN). Where |a| and |b| both exceed 1/eps
+    (or `pole`), both are at the pole (tan of a rounded pi/2 is finite, the rewrite may be
+    inf): they agree whatever their signs, since which side of pi/2 the original's angle
+    rounded to decides its sign. A finite a that became NaN is the worst error, except at
+    the points `allow_nan` marks (a singularity the catalog documents).
 
-    Two measures come back. max_plain_eps is exactly |a - b| / (eps * max(1, |a|)). The one
-    that decides, max_error_eps, also scales by what the original's angle can be worth: an
-    angle carries an absolute rounding error of about eps, and the original's result is a
-    function of it — through tan near pi/2 its error grows like a^2 (d tan/d theta = 1 + tan^2),
-    times an outer factor like r in r*cos(atan2(y, x)) it grows like |r|. So the scale is
-    eps * max(1, |a|, a^2, max |input|) (`input_scale` is the per-point max |input|). Where a
-    and b differ by more than that, it is not the original's rounding.
+    An original that goes through an angle can be far from exact by itself (near tan's pole
+    the angle's last bit is worth many digits of the result), and a rewrite without the angle
+    cannot agree with it more closely than it is right. So, given a `reference` (the original
+    evaluated in a wider type), a point past `bound` still counts as agreeing by how much b is
+    farther from the reference than a is: the catalog's "at least as accurate". Where there is
+    no wider reference (long double natively; everything on llvmpipe, where no wider type has
+    trig functions), `angle_scale` (per point, the largest |input|) widens the scale to
+    eps * max(1, |a|, a^2, |input|): an absolute angle error of eps becomes a^2 through tan
+    and |r| through an outer factor r.
     """
     result = Agreement()
     if len(a) != len(b) or any(len(x.values) != len(y.values) for x, y in zip(a, b)):
@@ -101,28 +105,36 @@ def compare(
         big = np.longdouble(pole if pole is not None else 1 / col_a.eps)
         at_pole = (np.abs(va) > big) & (np.abs(vb) > big)
         result.poles += int(np.count_nonzero(at_pole & ~bad))
-        plain_scale = np.longdouble(col_a.eps) * np.maximum(1, np.abs(va))
-        with np.errstate(over="ignore", invalid="ignore"):
-            conditioned = np.maximum(np.maximum(1, np.abs(va)), va * va)
-        if input_scale is not None:
-            conditioned = np.maximum(conditioned, input_scale.astype(np.longdouble))
-        scale = np.longdouble(col_a.eps) * conditioned
-        noise = np.zeros_like(va) if col_a.noise is None else NOISE_FACTOR * col_a.noise.astype(np.longdouble)
+        eps = np.longdouble(col_a.eps)
         with np.errstate(invalid="ignore", over="ignore"):
-            plain = np.maximum(np.abs(va - vb) - np.longdouble(col_a.slack), 0)
-            diff = np.where(np.isinf(noise), 0, np.maximum(plain - noise, 0))
-            err = diff / scale
-            plain_err = np.where(bad | at_pole | np.isnan(vb), 0, diff / plain_scale)
-            result.within_noise += int(np.count_nonzero((plain / scale > bound) & (err <= bound) & ~bad & ~at_pole))
+            diff = np.maximum(np.abs(va - vb) - np.longdouble(col_a.slack), 0)
+            plain = diff / (eps * np.maximum(1, np.abs(va)))
+            err = plain
+            # The long double reference is wider than float and double only.
+            if reference is not None and col_a.slack == 0 and col_a.eps >= EPS["double"]:
+                vw = reference[j].values.astype(np.longdouble)
+                # The reference has an error of its own: about 2^-11 of the original's (11
+                # more bits through the same steps; 2^-8 of |a - w| leaves room for that), and
+                # at least its own rounding amplified as the original's is (the scale below).
+                off = np.abs(va - vw)
+                own = REFERENCE_ULPS * EPS["long double"] * _angle_scale(va, angle_scale)
+                excess = np.maximum(np.abs(vb - vw) - off * (1 + REFERENCE_SLACK) - own, 0)
+                excess = excess / (eps * np.maximum(1, np.abs(va)))
+                usable = np.isfinite(excess)
+                result.closer += int(np.count_nonzero(usable & (err > bound) & (excess <= bound) & ~bad & ~at_pole))
+                err = np.where(usable, np.minimum(err, excess), err)
+            elif angle_scale is not None:
+                err = diff / (eps * _angle_scale(va, angle_scale))
         became_nan = np.isnan(vb) & ~bad
         if allow_nan is not None:
             result.allowed_nan += int(np.count_nonzero(became_nan & allow_nan))
+            err = np.where(became_nan & allow_nan, 0, err)
             became_nan &= ~allow_nan
-            err = np.where(allow_nan & np.isnan(vb), 0, err)
         err = np.where(became_nan, np.inf, err)  # a number became NaN: worst possible
         err = np.where(bad | at_pole, 0, err)
+        plain = np.where(bad | at_pole | np.isnan(vb), 0, plain)
+        result.max_plain_eps = max(result.max_plain_eps, float(np.max(plain)))
         errors[:, j] = err.astype(np.float64)
-        result.max_plain_eps = max(result.max_plain_eps, float(np.max(plain_err)) if len(plain_err) else 0.0)
     result.points = int(np.count_nonzero(~nonfinite))
     result.nan_skipped = int(np.count_nonzero(nonfinite))
     flat = int(np.argmax(errors))
