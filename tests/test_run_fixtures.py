@@ -19,6 +19,7 @@ import pytest
 from tools import missing, notrig_command, require_tool
 from verify import execute, gpu, native
 from verify.values import EPS, Column, compare
+from verify.widen import widen_source
 
 TOOLS = {
     "c": ["gcc"],
@@ -102,11 +103,31 @@ def test_documented_nan_is_allowed_only_where_marked() -> None:
     assert agreement.allowed_nan == 1 and agreement.max_error_eps == float("inf")
 
 
-def test_the_originals_noise_is_forgiven() -> None:
-    a = column([1.0])
-    a.noise = np.array([10 * EPS["float"]], dtype=np.longdouble)
-    within = compare([a], [column([1.0 + 16 * EPS["float"]])], bound=1)
-    assert within.max_error_eps == 0 and within.within_noise == 1
+def test_a_rewrite_closer_to_the_wide_reference_agrees() -> None:
+    # tan(atan(x)) for x = 982.6654568363717 is ...2716 in double: 459 eps off the exact x,
+    # which the rewrite returns; the long double evaluation of the original says so.
+    a = column([982.6654568362716], EPS["double"])
+    b = column([982.6654568363717], EPS["double"])
+    wide = column([982.66545683637170], EPS["long double"])
+    assert compare([a], [b]).max_error_eps > 400
+    agreement = compare([a], [b], bound=4, reference=[wide])
+    assert agreement.max_error_eps <= 4 and agreement.closer == 1
+    # A rewrite that moved away from the reference is still measured against a.
+    away = column([982.6654568365717], EPS["double"])
+    assert compare([a], [away], bound=4, reference=[wide]).max_error_eps > 400
+
+
+def test_without_a_reference_the_angle_scale_applies() -> None:
+    # Near tan's pole an absolute angle error of eps becomes a^2 eps.
+    a, b = column([3000.0]), column([3000.0 + 3000.0**2 * EPS["float"]])
+    assert compare([a], [b]).max_error_eps > 1000
+    assert compare([a], [b], angle_scale=np.array([0.5])).max_error_eps <= 1
+
+
+def test_widened_source_keeps_long_double_and_literals_deduce_one_type() -> None:
+    source = "long double f(float x, double y) { return std::clamp(x, -1.0f, 1.0f) + y * 2.0; }"
+    wide = widen_source(source, "cpp")
+    assert wide == "nt_wide f(nt_wide x, nt_wide y) { return std::clamp(x, -1.0L, 1.0L) + y * 2.0L; }"
 
 
 def test_shader_harness_uses_free_bindings() -> None:
