@@ -21,6 +21,7 @@ import shutil
 import subprocess
 import sys
 import zlib
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
@@ -42,27 +43,38 @@ NO_COMPILER = {"metal": "no Metal compiler exists on Linux: Metal fixtures are p
 # the original is off by itself is accounted for (values.compare: natively against the original
 # widened to long double). Set a bit above the maximum measured over every fixture and
 # language with NOTRIG_VERIFY_FULL=1 (see measure()); a rewrite past it is a regression.
-# Measured, 2000 points (gcc/g++ 12 -O2, glibc): NT101 1.54, NT102 1.95, NT103 2.73, NT104 1.14.
-RUN_BOUNDS = {"NT101": 4.0, "NT102": 4.0, "NT103": 4.0, "NT104": 4.0}  # C, C++, CUDA
+# Measured, 10^5 points per function (gcc/g++ 12 -O2, glibc 2.36, x86-64), max over C, C++ and
+# CUDA-as-C++: NT101 2.12, NT102 5.24, NT103 4.00, NT104 1.91 (the CUDA kernels, which sum
+# several rewritten helpers, give the largest).
+RUN_BOUNDS = {"NT101": 4.0, "NT102": 8.0, "NT103": 8.0, "NT104": 4.0}  # C, C++, CUDA
 # On llvmpipe the original is far from exact by itself: Mesa's acos/asin/atan are
 # approximations good to about 1e-4 relative, and no wider type has trig functions there to
 # show where the exact answer lies, so these bounds are what that error makes necessary.
-# Measured (Mesa llvmpipe, LLVM 15): NT101 2498, NT102 4842, NT103 1528, NT104 5280 eps.
+# Measured, 10^5 points (Mesa llvmpipe, LLVM 15), max over GLSL and HLSL: NT101 2500,
+# NT102 5573, NT103 1528, NT104 5281 eps.
 LLVMPIPE_BOUNDS = {"NT101": 4096.0, "NT102": 8192.0, "NT103": 2048.0, "NT104": 8192.0}
 # Where both results are this large they are both at the pole. Natively 1/eps (the default);
 # on llvmpipe the inaccurate angle smears a pole over |a| > 1/sqrt(eps) (tan(2*atan(1)) is
 # 1.5e5 there, not 1e7).
 POLE = {"native": None, "llvmpipe": float(2.0 ** 11.5)}
 NAN_AT_ORIGIN = frozenset({"NT103"})
-# Functions whose original on llvmpipe is so far off that no eps bound can hold, by a factor the
-# harness cannot see from the values (not a^2, not an input). They still run and are
-# reported; they must agree to ILL_CONDITIONED_RELATIVE. Natively the long double reference
-# makes such a list unnecessary.
-ILL_CONDITIONED = {
-    ("hlsl/nt102.hlsl", "divided"): "a / tan(asin(x)) for tiny x: llvmpipe's asin is off by up to 15% there",
-    ("glsl/nt102.comp", "divided"): "a / tan(acos(x)) near x = 0: llvmpipe's acos error grows by 1/x^2",
+# Functions whose original is so ill-conditioned that the rule's bound cannot hold, by a factor
+# the harness cannot see from the values (not a^2, not an input): each gets its own bound in
+# eps, with the reason. They still run and are reported.
+_HALF = 0.5 / 2.0**-23  # a relative difference of 50%, in float eps
+ILL_CONDITIONED: dict[tuple[str, str], tuple[float, str]] = {
+    ("c/nt103.c", "divided"): (
+        128.0,
+        "r / tan(atan2(y, x)) with theta near pi amplifies the angle's error by cot^2 (7e10 at "
+        "y/x = 4e-6): even the long double reference is 260 eps (double) off there; measured 91",
+    ),
+    ("hlsl/nt102.hlsl", "divided"): (
+        _HALF,
+        "a / tan(asin(x)) for tiny x: llvmpipe's asin is off by about 8e-8 absolute there, so at "
+        "x = 1.5e-7 the original gives -0.656 where the exact value (and the rewrite) is -1.012",
+    ),
+    ("hlsl/nt102.hlsl", "main"): (_HALF, "sums divided(), above, into d[8]"),
 }
-ILL_CONDITIONED_RELATIVE = 0.2
 # Fixtures whose whole point is that nothing changes.
 MUST_NOT_CHANGE = ("legitimate", "ignore_file")
 
@@ -209,7 +221,8 @@ class FunctionResult:
     @property
     def passed(self) -> bool:
         a = self.agreement
-        return not a.mismatched_shape and bool(a.max_error_eps <= self.bound)
+        # No compared point at all means nothing was checked (a dispatch that did not run).
+        return not a.mismatched_shape and a.points > 0 and bool(a.max_error_eps <= self.bound)
 
 
 @dataclass
@@ -221,6 +234,7 @@ class FixtureReport:
     not_run: list[str] = field(default_factory=list)  # "name: why"
     unchanged_required: bool = False
     fixed_matches_expected: bool | None = None  # the fix's output against the .fixed file
+    without_reference: list[str] = field(default_factory=list)  # native calls judged with no long double run
 
     @property
     def failures(self) -> list[FunctionResult]:
@@ -244,6 +258,8 @@ class FixtureReport:
                 )
             lines.append(line)
         lines += [f"  NOT RUN {n}" for n in self.not_run]
+        if self.without_reference:
+            lines.append(f"  no long double reference (judged by the angle scale): {', '.join(self.without_reference)}")
         return "\n".join(lines)
 
 
@@ -300,12 +316,14 @@ def run_fixture(
         before, after, inputs, wide = outcome
         if wide is not None and [len(c.values) for c in wide] != [len(c.values) for c in before]:
             wide = None
+        if wide is None and backend == "native":
+            report.without_reference.append(name)
         function = next(f for f in changed if name == f.name or name.startswith(f.name + "<"))
         rules = rules_of(function, copy) or {rule_from_name(source)} - {""}
         bound = _bound(rules, backend)
-        ill = ILL_CONDITIONED.get((report.fixture, name), "")
-        if ill and before:
-            bound = ILL_CONDITIONED_RELATIVE / before[0].eps
+        ill = ""
+        if (report.fixture, name) in ILL_CONDITIONED:
+            bound, ill = ILL_CONDITIONED[(report.fixture, name)]
         allow_nan = _documented_nan(rules, len(inputs))
         scale = np.max(np.abs(inputs), axis=1) if inputs.shape[1] else None
         agreement = compare(before, after, bound, POLE[backend], allow_nan, wide, scale)
@@ -339,24 +357,26 @@ def _run_native_both(
     if not runnable:
         return outcomes
     inputs = [sample_inputs(points, native.input_width(c, copy.before, cpp), f"{key}:{c.label}") for c in runnable]
-    exe = native.build_driver(language, copy.original, runnable, copy.before, include_dirs, workdir / "run-original")
-    before = native.run_driver(exe, runnable, inputs)
     after_calls = [native.Call(c.label, after_names[c.function.name], c.substitution) for c in runnable]
-    exe = native.build_driver(language, copy.fixed, after_calls, copy.after, include_dirs, workdir / "run-fixed")
-    after = native.run_driver(exe, after_calls, inputs)
-    wide = _wide_reference(language, copy, runnable, inputs, include_dirs, workdir)
+    # The three drivers compile at once: the compilers' header parsing is most of a run's time.
+    with ThreadPoolExecutor(max_workers=3) as pool:
+        builds = [
+            pool.submit(native.build_driver, language, copy.original, runnable, copy.before, include_dirs, workdir / "run-original"),
+            pool.submit(native.build_driver, language, copy.fixed, after_calls, copy.after, include_dirs, workdir / "run-fixed"),
+            pool.submit(native.build_driver, language, copy.original, runnable, copy.before, include_dirs, workdir / "run-wide", True),
+        ]  # fmt: skip
+    before = native.run_driver(builds[0].result(), runnable, inputs)
+    after = native.run_driver(builds[1].result(), after_calls, inputs)
+    wide = _wide_reference(builds[2], runnable, inputs)
     outcomes += [(c.label, (b, a, x, w)) for c, b, a, x, w in zip(runnable, before, after, inputs, wide)]
     return outcomes
 
 
-def _wide_reference(
-    language: str, copy: FixedCopy, calls: list[native.Call], inputs: list[np.ndarray],
-    include_dirs: list[Path], workdir: Path,
-) -> list[list[Column] | None]:  # fmt: skip
-    """The original run in long double (verify/widen.py); None per call where it cannot be."""
+def _wide_reference(build: Future[Path], calls: list[native.Call], inputs: list[np.ndarray]) -> list[list[Column] | None]:
+    """The original run in long double (verify/widen.py); None per call where it cannot be
+    (a fixture whose widened text does not compile is judged without a reference)."""
     try:
-        exe = native.build_driver(language, copy.original, calls, copy.before, include_dirs, workdir / "run-wide", wide=True)
-        return list(native.run_driver(exe, calls, inputs))
+        return list(native.run_driver(build.result(), calls, inputs))
     except native.HarnessError:
         return [None] * len(calls)
 

@@ -39,7 +39,10 @@ VECTORS = {
 ENTRY = "main"
 RENAMED_MAIN = "nt_fixture_main"
 BUFFER_FLOATS = 64  # elements of each fixture buffer when its main runs
-HEADER_FLOATS = 4  # nt_in[0]: which function, nt_in[1]: how many points
+HEADER_FLOATS = 4  # nt_in[0]: which function, [1]: how many points, [2]: first point of this dispatch
+# GL guarantees only 65535 work groups per dimension: a larger dispatch does nothing at all
+# (and the outputs would compare equal), so points go in chunks that stay below it.
+MAX_GROUPS = 65535
 HLSL_THREADS = 64
 TOOL_TIMEOUT_S = 120
 _BINDING = re.compile(r"layout\s*\(([^)]*)\)\s*(?:(?:readonly|writeonly|restrict|coherent|volatile)\s+)*buffer\b")
@@ -141,7 +144,7 @@ def glsl_harness(source: str, plans: list[Plan]) -> tuple[str, int, int]:
 layout(std430, binding = {b_out}) writeonly buffer NtOut {{ float nt_out[]; }};
 void main()
 {{
-    uint g = gl_GlobalInvocationID.x;
+    uint g = uint(nt_in[2]) + gl_GlobalInvocationID.x;
     if (gl_GlobalInvocationID.y != 0u || gl_GlobalInvocationID.z != 0u || g >= uint(nt_in[1])) return;
     int which = int(nt_in[0]);
     {branches}
@@ -161,7 +164,7 @@ RWStructuredBuffer<float> nt_out : register(u{r_out});
 [numthreads({HLSL_THREADS}, 1, 1)]
 void nt_entry(uint3 nt_id : SV_DispatchThreadID)
 {{
-    uint g = nt_id.x;
+    uint g = (uint)nt_in[2] + nt_id.x;
     if (g >= (uint)nt_in[1]) return;
     int which = (int)nt_in[0];
     {branches}
@@ -230,6 +233,12 @@ def _program(glsl: str) -> Any:
         raise HarnessError(f"llvmpipe rejects the shader: {error}\n{numbered}") from error
 
 
+def _check(ctx: Any) -> None:
+    error = ctx.error
+    if error != "GL_NO_ERROR":
+        raise HarnessError(f"OpenGL reports {error} after a dispatch")
+
+
 def run_plans(glsl: str, b_in: int, b_out: int, plans: list[Plan], inputs: list[np.ndarray]) -> list[list[Column]]:
     """Dispatch each planned function over its input points; float32 results per column."""
     ctx = context()
@@ -241,10 +250,15 @@ def run_plans(glsl: str, b_in: int, b_out: int, plans: list[Plan], inputs: list[
         header = np.array([p.index, count, 0, 0], dtype=np.float32)
         data = np.concatenate([header, points.astype(np.float32).ravel()])
         source = ctx.buffer(data.tobytes())
-        target = ctx.buffer(reserve=max(count * p.out_width, 1) * 4)
+        # NaN where nothing was written: a dispatch that did not run leaves no points to compare.
+        target = ctx.buffer(np.full(max(count * p.out_width, 1), np.nan, dtype=np.float32).tobytes())
         source.bind_to_storage_buffer(b_in)
         target.bind_to_storage_buffer(b_out)
-        shader.run(group_x=-(-count // group))
+        chunk = MAX_GROUPS * group
+        for first in range(0, count, chunk):
+            source.write(np.array([first], dtype=np.float32).tobytes(), offset=8)
+            shader.run(group_x=-(-min(chunk, count - first) // group))
+        _check(ctx)
         out = np.frombuffer(target.read(), dtype=np.float32)[: count * p.out_width].reshape(count, p.out_width)
         results.append([Column(out[:, j].astype(np.longdouble), EPS["float"]) for j in range(p.out_width)])
         source.release()
@@ -268,6 +282,7 @@ def run_entry(glsl: str, inputs: np.ndarray) -> list[Column]:
         for k, buffer in enumerate(buffers):
             buffer.write(row[k * BUFFER_FLOATS : (k + 1) * BUFFER_FLOATS].tobytes())
         shader.run(1)
+        _check(ctx)
         rows.append(np.concatenate([np.frombuffer(b.read(), dtype=np.float32) for b in buffers]))
     for buffer in buffers:
         buffer.release()

@@ -51,10 +51,13 @@ REFERENCE_SLACK = 2.0**-8
 REFERENCE_ULPS = 4.0
 
 
-def _angle_scale(va: np.ndarray, inputs: np.ndarray | None) -> np.ndarray:
-    """max(1, |a|, a^2, |input|): what an absolute angle error of one eps can become."""
-    with np.errstate(over="ignore"):
-        scale = np.maximum(np.maximum(1, np.abs(va)), va * va)
+def _angle_scale(va: np.ndarray, vb: np.ndarray, inputs: np.ndarray | None) -> np.ndarray:
+    """max(1, |a|, a^2, b^2, |input|): what an absolute angle error of one eps can become.
+    b counts too: next to a pole an inaccurate original can land far from it (llvmpipe's
+    tan(2*atan(x)) is -179 where the exact value, and the rewrite, are -4.4e6)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        wider = np.where(np.isfinite(vb), vb * vb, 0)
+        scale = np.maximum(np.maximum(np.maximum(1, np.abs(va)), va * va), wider)
     return scale if inputs is None else np.maximum(scale, inputs.astype(np.longdouble))
 
 
@@ -85,8 +88,8 @@ def compare(
     farther from the reference than a is: the catalog's "at least as accurate". Where there is
     no wider reference (long double natively; everything on llvmpipe, where no wider type has
     trig functions), `angle_scale` (per point, the largest |input|) widens the scale to
-    eps * max(1, |a|, a^2, |input|): an absolute angle error of eps becomes a^2 through tan
-    and |r| through an outer factor r.
+    eps * max(1, |a|, a^2, b^2, |input|): an absolute angle error of eps becomes a^2 through
+    tan and |r| through an outer factor r.
     """
     result = Agreement()
     if len(a) != len(b) or any(len(x.values) != len(y.values) for x, y in zip(a, b)):
@@ -117,14 +120,14 @@ def compare(
                 # more bits through the same steps; 2^-8 of |a - w| leaves room for that), and
                 # at least its own rounding amplified as the original's is (the scale below).
                 off = np.abs(va - vw)
-                own = REFERENCE_ULPS * EPS["long double"] * _angle_scale(va, angle_scale)
+                own = REFERENCE_ULPS * EPS["long double"] * _angle_scale(va, vb, angle_scale)
                 excess = np.maximum(np.abs(vb - vw) - off * (1 + REFERENCE_SLACK) - own, 0)
                 excess = excess / (eps * np.maximum(1, np.abs(va)))
                 usable = np.isfinite(excess)
                 result.closer += int(np.count_nonzero(usable & (err > bound) & (excess <= bound) & ~bad & ~at_pole))
                 err = np.where(usable, np.minimum(err, excess), err)
             elif angle_scale is not None:
-                err = diff / (eps * _angle_scale(va, angle_scale))
+                err = diff / (eps * _angle_scale(va, vb, angle_scale))
         became_nan = np.isnan(vb) & ~bad
         if allow_nan is not None:
             result.allowed_nan += int(np.count_nonzero(became_nan & allow_nan))
