@@ -11,5 +11,13 @@ repository, through the tests (tests/test_verify_*.py, tests/test_run_fixtures.p
     sampling.py     inputs per domain: uniform plus clusters at the edges
     accuracy.py     max and mean error in ulps, naive vs rewrite
     identity.py     the symbolic check, with an exact rational fallback
+    plan.py         what is verified: every (pattern, form) of every rule, and the catalog's
+                    figures for the forms notrig avoids
+    record.py       all figures into rules/measured.json (scripts/verify)
     execute.py      the fixtures compiled and run before and after `notrig --fix --unsafe-fixes`
+    functions.py    the fixture functions a run can call (tree-sitter)
+    native.py       C, C++ and CUDA drivers, built with gcc/g++ and run
+    widen.py        the original rebuilt with float and double widened to long double
+    gpu.py          GLSL and HLSL (through SPIR-V and spirv-cross) on Mesa's llvmpipe
+    values.py       when two results agree
 """
