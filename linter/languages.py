@@ -40,8 +40,9 @@ class Dialect:
     # Whether hypot() exists (C, C++, CUDA do; shading languages do not).
     hypot: bool = True
     # Whether a fused multiply-add that rounds once exists for float: C99's fma/fmaf, std::fma,
-    # glm::fma, CUDA and Metal. HLSL's fma is double-only (mad need not fuse); GLSL has fma only
-    # from #version 400 / 320 es, and a dialect does not know the file's version.
+    # glm::fma, CUDA and Metal. HLSL's fma is double-only (mad need not fuse); GLSL's fma
+    # (#version 400 / 320 es) is a single rounding only where its result is `precise`, and may
+    # otherwise be computed as a*b + c.
     fma: bool = True
     # GLSL spells atan2 as the two-argument atan.
     atan2_spelling: str = "atan2"

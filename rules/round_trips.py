@@ -317,7 +317,7 @@ class TrigMultipleOfInverse(RoundTripRule):
     `fma(2*x, x, -1)` and `fma(-2*x, x, 1)`: the result crosses 0 at x = ±1/√2, where
     `2*x*x - 1` keeps nothing but the rounding of `x*x` (in float64 up to 3.5e15 ulp, worse
     than the original's 9.8e14), while the fma rounds once (0.5 ulp). Languages without a float
-    fma that rounds once (HLSL; GLSL, whose fma needs #version 400) get `2*x*x - 1` as an
+    fma that rounds once (HLSL; GLSL, whose fma is fused only for `precise` results) get `2*x*x - 1` as an
     unsafe fix. The catalog's
     `sqrt(0.5 - 0.5*c)` is written `sqrt((1 - c) / 2)`: the same value, without a `0.5` that
     would turn float code into double in C. Unsafe for the atan forms: `x*x` overflows for
