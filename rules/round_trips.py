@@ -147,7 +147,7 @@ class TrigInverseCofunction(RoundTripRule):
     where `x / sqrt(1 + x*x)` reaches 1.93 (measured). `x / hypot(1, x)` would not overflow,
     but it is a libm call: 1.4× faster than the naive form at g++ -O2 and 6× slower with
     -ffast-math, which turns the naive form into an inline reciprocal square root (measured by
-    bench/rewrites.py), so notrig keeps the square root.
+    bench/rewrites.py while notrig wrote it, commit 032695b), so notrig keeps the square root.
     """
 
     code = "NT102"

@@ -9,6 +9,7 @@ change nothing, and a plain check afterwards must be clean of errors too.
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import pytest
@@ -19,8 +20,11 @@ from notrig.linter.syntax import error_count
 from notrig.rules import RULES
 
 CORPUS = Path(__file__).resolve().parent / "fuzz_corpus"
-ORDER = ("c", "cpp", "cuda", "glsl", "hlsl", "metal")  # the fuzzer's language byte
-EXTENSIONS = {"c": ".c", "cpp": ".cpp", "cuda": ".cu", "glsl": ".comp", "hlsl": ".hlsl", "metal": ".metal"}
+# The fuzzer's own table of what the first input byte means: a replay must read an input as the
+# fuzzer did (bench/fuzz.py imports atheris only when it fuzzes, so importing it here is cheap).
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "bench"))
+from fuzz import EXTENSIONS, LANGUAGES as ORDER  # noqa: E402
+
 ENABLED = frozenset(r.code for r in RULES)
 INPUTS = sorted(CORPUS.glob("*/*.bin"))
 

@@ -175,7 +175,7 @@ def _normalize(length: Callable[[Any], Any]) -> Callable[[Any], Any]:
 
 
 # Spellings the rules' patterns and templates use for the same canonical function.
-_ALIASES = {"rsqrt": "inversesqrt", "saturate": "saturate"}
+_ALIASES = {"rsqrt": "inversesqrt"}
 
 
 class SympyBackend:

@@ -21,7 +21,7 @@ import sympy
 from .accuracy import DIGITS, PRECISIONS, measure
 from .expressions import Expression
 from .identity import prove
-from .plan import REJECTED, Item, items
+from .plan import REJECTED, items
 from .sampling import describe, domain_of
 
 REPO = Path(__file__).resolve().parent.parent
@@ -99,7 +99,3 @@ def load(path: Path = MEASURED) -> dict:
 
 def write(data: dict, path: Path = MEASURED) -> None:
     path.write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
-
-
-def key(item: Item) -> tuple[str, str, str]:
-    return item.key
