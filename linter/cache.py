@@ -106,8 +106,9 @@ class Cache:
                 _write_atomically(directory / name, text.encode())
         return Cache(directory, engine_fingerprint())
 
-    def key(self, path: str, language: str, enabled: frozenset[str], raw: bytes) -> str:
-        digest = _prefix(self.engine, language, enabled).copy()
+    def key(self, path: str, language: str, enabled: frozenset[str], raw: bytes,
+            rule_options: tuple[tuple[str, object], ...] = ()) -> str:
+        digest = _prefix(self.engine, language, enabled, rule_options).copy()
         # NUL ends each part: no path, language or code contains one, so no two keys' parts blur.
         digest.update(path.encode("utf-8", "surrogateescape") + b"\0")
         digest.update(raw)
@@ -150,11 +151,13 @@ class Cache:
 
 
 @lru_cache(maxsize=256)
-def _prefix(engine: str, language: str, enabled: frozenset[str]) -> Any:
+def _prefix(engine: str, language: str, enabled: frozenset[str],
+            rule_options: tuple[tuple[str, object], ...] = ()) -> Any:
     """The key's hash state after the parts shared by every file of a language and selection
     (computed once, copied per file)."""
     digest = hashlib.sha256(engine.encode() + b"\0")
     digest.update(language.encode() + b"\0" + ",".join(sorted(enabled)).encode() + b"\0")
+    digest.update(repr(rule_options).encode() + b"\0")  # a rule option changes what a rule finds
     return digest
 
 

@@ -21,7 +21,7 @@ from .config import ConfigError, Settings, SettingsResolver, per_file_ignored, s
 from .files import DiscoveryError, SourceFile, discover
 from .gitdiff import Base, GitError, changed_lines, resolve_base
 from .languages import LANGUAGES
-from .runner import DEFAULT_MAX_FILE_SIZE, CheckOptions, FileResult, run
+from .runner import DEFAULT_MAX_FILE_SIZE, CheckOptions, FileResult, known_rule_options, run
 
 EXIT_CLEAN, EXIT_FINDINGS, EXIT_ERROR = 0, 1, 2
 # The human formats print a summary after the findings; the others are read by programs.
@@ -194,7 +194,7 @@ def check_command(args: argparse.Namespace) -> int:
         # must fail the run even when no file is found.
         select_codes(known, Settings(), cli_select=args.select, cli_ignore=args.ignore,
                      cli_extend_select=args.extend_select, default_codes=defaults)
-        resolver = SettingsResolver(known, cli_config=args.config)
+        resolver = SettingsResolver(known, known_rule_options(), cli_config=args.config)
         files: list[SourceFile] = []
         for item in discover(paths, resolver, force_exclude=args.force_exclude,
                              cli_extensions=dict(args.extension), extra_exclude=args.exclude):
@@ -215,7 +215,8 @@ def check_command(args: argparse.Namespace) -> int:
             unsafe = args.unsafe_fixes if args.unsafe_fixes is not None else bool(f.settings.unsafe_fixes)
             max_size = args.max_file_size or f.settings.max_file_size or DEFAULT_MAX_FILE_SIZE
             options = CheckOptions(selections[key], fix=args.fix or args.diff, unsafe_fixes=unsafe,
-                                   write=not args.diff, max_file_size=max_size)
+                                   write=not args.diff, max_file_size=max_size,
+                                   rule_options=tuple(sorted(f.settings.rule_options, key=lambda kv: kv[0])))
             tasks.append((str(f.path), f.language, options))
     except ConfigError as exc:
         print(f"notrig: error: {exc}", file=sys.stderr)

@@ -55,6 +55,9 @@ class Rule:
     # The rule can only fire in a file whose bytes contain one of these (checked before
     # parsing, with `in`: a substring scan runs at memory speed, a regex does not).
     needs: ClassVar[tuple[bytes, ...]] = (b"",)
+    # Configuration keys the rule reads (`[tool.notrig]`, kebab-case) -> (type, default).
+    # The context hands them out as `ctx.option(name)`.
+    options: ClassVar[dict[str, tuple[type, object]]] = {}
 
     def check(self, ctx: "FileContext") -> Iterable[Finding]:
         raise NotImplementedError
@@ -114,13 +117,18 @@ def _call_query(language: Language) -> Query:
 class FileContext:
     """One parsed file as rules see it."""
 
-    def __init__(self, language: Language, src: bytes, tree: Tree, options: dict[str, object] | None = None) -> None:
+    def __init__(self, language: Language, src: bytes, tree: Tree,
+                 options: tuple[tuple[str, object], ...] | dict[str, object] | None = None) -> None:
         self.language = language
         self.dialect: Dialect = language.dialect
         self.src = src
         self.tree = tree
         self.root: Node = tree.root_node
-        self.options = options or {}
+        self.options: dict[str, object] = dict(options or {})
+
+    def option(self, rule: "Rule | type[Rule]", name: str) -> object:
+        """A rule option from the configuration, else the rule's default."""
+        return self.options.get(name, rule.options[name][1])
 
     @cached_property
     def lines(self) -> LineIndex:

@@ -39,6 +39,7 @@ class CheckOptions:
     unsafe_fixes: bool = False
     write: bool = True  # False for --diff: compute fixes, write nothing
     max_file_size: int = DEFAULT_MAX_FILE_SIZE
+    rule_options: tuple[tuple[str, object], ...] = ()  # from the configuration, sorted
 
 
 @dataclass
@@ -85,6 +86,15 @@ def _rules() -> tuple[Rule, ...]:
     return RULES
 
 
+def known_rule_options() -> dict[str, type]:
+    """Every configuration key some rule reads, with its type."""
+    known: dict[str, type] = {}
+    for rule in _rules():
+        for name, (kind, _default) in rule.options.items():
+            assert known.setdefault(name, kind) is kind, f"{rule.code}: option {name} declared twice with two types"
+    return known
+
+
 def _unused_rule() -> Rule:
     from notrig.rules import BY_CODE, UNUSED_SUPPRESSION
 
@@ -120,7 +130,7 @@ class Analysis:
 
 
 def analyze(src: bytes, language: Language, enabled: frozenset[str], path: str = "",
-            tree: Tree | None = None) -> Analysis:
+            tree: Tree | None = None, rule_options: tuple[tuple[str, object], ...] = ()) -> Analysis:
     """Every finding in `src`, suppressions applied; `tree`, when given, is `src` parsed."""
     file_codes = suppress.file_level_codes(src) if _SUPPRESSION_MARK in src else None
     if file_codes == ():
@@ -134,7 +144,7 @@ def analyze(src: bytes, language: Language, enabled: frozenset[str], path: str =
         return Analysis([], None, [])
     if tree is None:
         tree = language.parser().parse(src)
-    ctx = FileContext(language, src, tree)
+    ctx = FileContext(language, src, tree, rule_options)
     findings: list[Finding] = []
     errors: list[str] = []
     skipped: list[str] = []
@@ -166,7 +176,7 @@ def fix_source(src: bytes, language: Language, options: CheckOptions, path: str,
                result: FileResult) -> tuple[bytes, Analysis]:
     """Apply fixes pass after pass until nothing changes; the final source and its analysis."""
     dropped: set[tuple[object, ...]] = set()
-    analysis = analyze(src, language, options.enabled, path)
+    analysis = analyze(src, language, options.enabled, path, rule_options=options.rule_options)
     for _ in range(MAX_PASSES):
         candidates = [f for f in analysis.findings if f.fix is not None and _fix_key(f) not in dropped]
         by_fix: dict[int, Finding] = {id(f.fix): f for f in candidates}
@@ -189,7 +199,7 @@ def fix_source(src: bytes, language: Language, options: CheckOptions, path: str,
         src = new
         # Reuse the tree of the check above: a parse of a big file costs tens of bytes per
         # byte, and two at once double the peak.
-        analysis = analyze(src, language, options.enabled, path, tree=new_tree)
+        analysis = analyze(src, language, options.enabled, path, tree=new_tree, rule_options=options.rule_options)
         del new_tree
     else:
         # The cap was reached; converging on the last allowed pass is no failure.
@@ -254,7 +264,7 @@ def check_file(path: str, language_name: str, options: CheckOptions, cache: Cach
 def _lookup(cache: Cache, path: str, language_name: str, options: CheckOptions,
             raw: bytes) -> tuple[str, CachedAnalysis | None]:
     """The file's key, and its entry when it can stand for checking the file now."""
-    key = cache.key(path, language_name, options.enabled, raw)
+    key = cache.key(path, language_name, options.enabled, raw, options.rule_options)
     hit = cache.load(key)
     if hit is not None and options.fix and hit.findings:
         hit = None  # there is something to fix, which the cache cannot do
@@ -307,11 +317,11 @@ def _check_bytes(raw: bytes, language: Language, options: CheckOptions, result: 
                     write_atomically(Path(path), raw, encoding.encode(new))
             src = new
         else:
-            analysis = analyze(src, language, options.enabled, path)
+            analysis = analyze(src, language, options.enabled, path, rule_options=options.rule_options)
     except WriteError as exc:
         result.error = f"{path}: {exc}"
         result.fixed.clear()
-        analysis = analyze(src, language, options.enabled, path)
+        analysis = analyze(src, language, options.enabled, path, rule_options=options.rule_options)
     except RecursionError:
         result.error = f"{path}: internal error: nesting too deep to check"
         return []

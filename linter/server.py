@@ -28,7 +28,7 @@ from .fixes import Applicability
 from .languages import LANGUAGES, Language, language_for_path
 from .report.json import rule_url
 from .rule import Finding
-from .runner import CheckOptions, FileResult, analyze, fix_source
+from .runner import CheckOptions, FileResult, analyze, fix_source, known_rule_options
 
 SOURCE = "notrig"
 log = logging.getLogger(__name__)
@@ -79,6 +79,7 @@ class BufferCheck:
     language: Language | None = None
     enabled: frozenset[str] = frozenset()
     unsafe_fixes: bool = False
+    rule_options: tuple[tuple[str, object], ...] = ()
 
 
 # The LSP's language ids for a buffer whose name says nothing (an untitled one).
@@ -107,7 +108,7 @@ def check_buffer(uri: str, version: int | None, text: str, language_id: str | No
     fs_path = to_fs_path(uri) if uri.startswith("file:") else None
     path = Path(fs_path) if fs_path else None
     # A fresh resolver per check: configuration edited while the editor runs applies at once.
-    resolver = SettingsResolver([r.code for r in RULES])
+    resolver = SettingsResolver([r.code for r in RULES], known_rule_options())
     settings = resolver.for_path(path) if path is not None else resolver.for_directory(Path.cwd())
     language = buffer_language(path, language_id, settings.extension_map())
     if language is None or (settings.max_file_size and len(src) > settings.max_file_size):
@@ -115,10 +116,12 @@ def check_buffer(uri: str, version: int | None, text: str, language_id: str | No
     enabled = select_codes([r.code for r in RULES], settings, default_codes={r.code for r in RULES if r.default_enabled})
     ignored = per_file_ignored(settings, path) if path is not None else frozenset()
     enabled = frozenset(c for c in enabled if not any(c.startswith(s) for s in ignored))
-    analysis = analyze(src, language, enabled, str(path or uri))
+    rule_options = tuple(sorted(settings.rule_options, key=lambda kv: kv[0]))
+    analysis = analyze(src, language, enabled, str(path or uri), rule_options=rule_options)
     for message in analysis.internal_errors:
         log.warning(message)
-    return BufferCheck(uri, version, src, analysis.findings, positions, language, enabled, bool(settings.unsafe_fixes))
+    return BufferCheck(uri, version, src, analysis.findings, positions, language, enabled, bool(settings.unsafe_fixes),
+                       rule_options)
 
 
 def diagnostic(check: BufferCheck, finding: Finding) -> types.Diagnostic:
@@ -167,7 +170,8 @@ def fix_all_action(check: BufferCheck) -> types.CodeAction | None:
             f.fix is not None and f.fix.edits and f.fix.applicability.applies(check.unsafe_fixes) for f in check.findings):
         return None
     label = check.uri
-    options = CheckOptions(check.enabled, fix=True, unsafe_fixes=check.unsafe_fixes, write=False)
+    options = CheckOptions(check.enabled, fix=True, unsafe_fixes=check.unsafe_fixes, write=False,
+                           rule_options=check.rule_options)
     new, _ = fix_source(check.src, check.language, options, label, FileResult(label))
     if new == check.src:
         return None

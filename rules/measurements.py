@@ -20,6 +20,29 @@ def load() -> dict:
     return json.loads(text)
 
 
+@lru_cache(maxsize=1)
+def studies() -> list[dict]:
+    """The figures of rules that are not a list of expression rewrites (rotations, loops,
+    thresholds): one JSON file per study script under rules/studies/, each a list of
+
+        {"rule": "NT201", "title": "...", "command": "bench/rotations.py --json ...",
+         "lines": ["one figure per line, as a reader reads it", ...], "data": {...}}
+
+    written by the script named in "command" (never by hand)."""
+    found: list[dict] = []
+    folder = resources.files("notrig.rules").joinpath("studies")
+    if not folder.is_dir():
+        return found
+    for entry in sorted(folder.iterdir(), key=lambda e: e.name):
+        if entry.name.endswith(".json"):
+            found.extend(json.loads(entry.read_text(encoding="utf-8")))
+    return found
+
+
+def studies_of(code: str) -> list[dict]:
+    return [s for s in studies() if s["rule"] == code]
+
+
 def rewrites_of(code: str) -> list[dict]:
     return [r for r in load().get("rewrites", []) if r["rule"] == code]
 
@@ -57,7 +80,7 @@ def explain(code: str) -> str:
     """The `## Measured` section of `notrig rule CODE`, or "" when nothing is recorded."""
     found = rewrites_of(code)
     if not found:
-        return ""
+        return _explain_studies(code, ["## Measured"]) if studies_of(code) else ""
     generated = load().get("generated", {})
     lines = [
         "## Measured",

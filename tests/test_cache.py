@@ -216,8 +216,9 @@ def test_the_key_covers_path_language_rules_and_bytes(tmp_path: Path) -> None:
     base = cache.key("a.c", "c", DEFAULT, b"cos(acos(x))")
     variants = [cache.key("b.c", "c", DEFAULT, b"cos(acos(x))"), cache.key("a.c", "cpp", DEFAULT, b"cos(acos(x))"),
                 cache.key("a.c", "c", DEFAULT - {"NT101"}, b"cos(acos(x))"), cache.key("a.c", "c", DEFAULT, b"cos(acos(y))"),
-                Cache(tmp_path / "c", "another engine").key("a.c", "c", DEFAULT, b"cos(acos(x))")]
-    assert len({base, *variants}) == 6
+                Cache(tmp_path / "c", "another engine").key("a.c", "c", DEFAULT, b"cos(acos(x))"),
+                cache.key("a.c", "c", DEFAULT, b"cos(acos(x))", (("some-option", 3),))]
+    assert len({base, *variants}) == 7
     assert cache.key("a.c", "c", frozenset(sorted(DEFAULT, reverse=True)), b"cos(acos(x))") == base
 
 

@@ -46,19 +46,43 @@ def test_every_pattern_has_speed_figures():
     assert not missing, f"no speed figure for {missing}: run scripts/verify"
 
 
+# Rules whose fixes change no computed value, so that running fixtures before and after the
+# fix measures nothing: display-only rules, and the unused-suppression report.
+NOTHING_TO_RUN = {"NT900"}
+
+
+def _rules_with_fixes() -> set[str]:
+    return {r.code for r in RULES if r.code not in NOTHING_TO_RUN and not getattr(r, "display_only", False)}
+
+
 def test_every_rule_ran_before_and_after():
     ran = {r["rule"] for r in load()["runs"]}
-    rules = {r.code for r in RULES if getattr(r, "rewrites", ())}
+    rules = _rules_with_fixes()
     assert rules <= ran, f"not run before/after the fix: {sorted(rules - ran)}"
 
 
-@pytest.mark.parametrize("code", sorted({i.rule for i in ITEMS}))
+def test_every_rule_without_rewrites_has_a_study():
+    """Rules that are not a list of expression rewrites (rotations, thresholds, loops) record
+    their figures as studies (rules/studies/*.json, written by the script each names)."""
+    from notrig.rules.measurements import studies_of
+
+    pattern_rules = {i.rule for i in ITEMS}
+    missing = sorted(r.code for r in RULES if r.code not in NOTHING_TO_RUN and r.code not in pattern_rules
+                     and not studies_of(r.code))
+    assert not missing, f"no measured figures (rules/studies/*.json) for {missing}"
+    for code in {r.code for r in RULES} - pattern_rules - NOTHING_TO_RUN:
+        for study in studies_of(code):
+            assert study["lines"] and study["command"] and study["title"], study
+
+
+@pytest.mark.parametrize("code", sorted(r.code for r in RULES if r.code not in NOTHING_TO_RUN))
 def test_rule_command_prints_figures(code):
     out = subprocess.run(notrig_command() + ["rule", code], capture_output=True, text=True, check=True).stdout
     assert "## Measured" in out
     section = explain(code)
     assert section and section in out
-    assert "float32: naive max" in out and "float64: naive max" in out
+    if code in {i.rule for i in ITEMS}:
+        assert "float32: naive max" in out and "float64: naive max" in out
 
 
 def test_rule_json_carries_figures():
