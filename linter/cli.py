@@ -99,6 +99,10 @@ def build_parser() -> argparse.ArgumentParser:
     rule.add_argument("code", nargs="?", help="the rule's code, e.g. NT102")
     rule.add_argument("--all", action="store_true", help="every rule")
     rule.add_argument("--output-format", choices=("text", "json", "markdown"), default="text")
+
+    reference = sub.add_parser("reference", help="print the trig-free reference library (trigfree.h, .glsl, .hlsl)")
+    # Not `choices=`: an unknown language gets our message (and exit 2), naming what exists.
+    reference.add_argument("--lang", required=True, metavar="LANG", help="c, cpp or cuda (trigfree.h), glsl, hlsl")
     return parser
 
 
@@ -112,6 +116,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return rule_command(args, sys.stdout)
         if args.command == "server":
             return server_command()
+        if args.command == "reference":
+            return reference_command(args, sys.stdout)
     except BrokenPipeError:
         return EXIT_CLEAN
     except KeyboardInterrupt:
@@ -134,6 +140,20 @@ def server_command() -> int:
               "pip install 'notrig[lsp]'", file=sys.stderr)
         return EXIT_ERROR
     return serve()
+
+
+# --- reference ----------------------------------------------------------------------------------
+
+
+def reference_command(args: argparse.Namespace, out: TextIO) -> int:
+    from notrig.rules import reference
+
+    try:
+        out.write(reference.text(args.lang.lower()))
+    except reference.UnsupportedLanguage as exc:
+        print(f"notrig: error: {exc}", file=sys.stderr)
+        return EXIT_ERROR
+    return EXIT_CLEAN
 
 
 # --- rule ---------------------------------------------------------------------------------------

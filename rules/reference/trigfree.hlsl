@@ -1,0 +1,177 @@
+// trigfree.hlsl - rotations, quaternions, bases, angles and snaps built from dot and cross
+// products, without trigonometry. Shipped with notrig (`notrig reference --lang hlsl` prints
+// it); MIT licence. Shader model 5 and later (fxc, dxc, glslang).
+//
+// Conventions: mul(R, v) with column vectors; float3x3(...) takes ROWS, so each matrix below is
+// written row by row. Quaternions are float4(x, y, z, w): xyz the vector part, w the scalar
+// part. rotation_align, quat_from_to_unit, basis_from_direction and snap8 need unit vectors.
+//
+// Each function sits between `// trigfree:begin NAME` and `// trigfree:end NAME`, inside an
+// #ifndef guard, so that notrig can paste any of them (with the helpers it calls) into a shader
+// more than once without a redefinition.
+
+// trigfree:begin trigfree_perpendicular
+#ifndef TRIGFREE_PERPENDICULAR
+#define TRIGFREE_PERPENDICULAR
+// A unit vector orthogonal to the unit vector n (the t of basis_from_direction).
+float3 trigfree_perpendicular(float3 n)
+{
+    float s = n.z >= 0.0 ? 1.0 : -1.0;
+    float a = -1.0 / (s + n.z);
+    return float3(1.0 + s * n.x * n.x * a, s * n.x * n.y * a, -s * n.x);
+}
+#endif
+// trigfree:end trigfree_perpendicular
+
+// trigfree:begin rotation_align
+#ifndef TRIGFREE_ROTATION_ALIGN
+#define TRIGFREE_ROTATION_ALIGN
+// The rotation R with mul(R, from) = to, for unit vectors; a proper rotation everywhere.
+// v = from x to, c = from . to. c >= 0: R = c I + [v]x + v v^T / (1 + c). c < 0: the same
+// matrix written as c I + [v]x + 2 w w^T - v v^T / (1 - c) with w = v / |v| (made orthogonal to
+// from): no division by 1 + c; exactly anti-parallel inputs give the half turn about a w
+// orthogonal to from.
+float3x3 rotation_align(float3 from, float3 to)
+{
+    float3 v = cross(from, to);
+    float c = dot(from, to);
+    float k = 1.0 / (1.0 + c);
+    float3 w = float3(0.0, 0.0, 0.0);
+    if (c < 0.0) {
+        w = v - dot(v, from) * from;
+        float ww = dot(w, w);
+        w = ww > 1e-30 ? w * rsqrt(ww) : trigfree_perpendicular(from);
+        k = -1.0 / (1.0 - c);
+    }
+    float3 vk = v * k;
+    float3 w2 = 2.0 * w;
+    return float3x3(v.x * vk + w.x * w2, v.y * vk + w.y * w2, v.z * vk + w.z * w2)
+         + float3x3(c, -v.z, v.y, v.z, c, -v.x, -v.y, v.x, c);
+}
+#endif
+// trigfree:end rotation_align
+
+// trigfree:begin trigfree_quat
+#ifndef TRIGFREE_QUAT
+#define TRIGFREE_QUAT
+// The shared body of the quaternion functions: m = |u||v|, uu = |u|^2. c >= 0: (s, m + c)
+// normalized, s = u x v. c < 0: (n (m - c), |n|^2) normalized with n = s made orthogonal to u,
+// the same quaternion without the cancellation in m + c; exactly anti-parallel: (p, 0), the half
+// turn about a unit p orthogonal to u.
+float4 trigfree_quat(float3 u, float3 v, float m, float uu)
+{
+    float3 s = cross(u, v);
+    float c = dot(u, v);
+    float4 q = float4(s, m + c);
+    if (c < 0.0) {
+        float3 n = s - (dot(s, u) / uu) * u;
+        float nn = dot(n, n);
+        q = nn > 1e-30 ? float4(n * (m - c), nn) : float4(trigfree_perpendicular(u * rsqrt(uu)), 0.0);
+    }
+    return q * rsqrt(dot(q, q));
+}
+#endif
+// trigfree:end trigfree_quat
+
+// trigfree:begin quat_from_to_unit
+#ifndef TRIGFREE_QUAT_FROM_TO_UNIT
+#define TRIGFREE_QUAT_FROM_TO_UNIT
+// The unit quaternion float4(xyz, w) rotating the unit vector u onto the unit vector v.
+float4 quat_from_to_unit(float3 u, float3 v)
+{
+    return trigfree_quat(u, v, 1.0, 1.0);
+}
+#endif
+// trigfree:end quat_from_to_unit
+
+// trigfree:begin quat_from_to
+#ifndef TRIGFREE_QUAT_FROM_TO
+#define TRIGFREE_QUAT_FROM_TO
+// The unit quaternion float4(xyz, w) rotating the direction of u onto the direction of v, any
+// non-zero lengths (|u|^2 |v|^2 must not overflow); a zero vector gives NaN.
+float4 quat_from_to(float3 u, float3 v)
+{
+    float uu = dot(u, u);
+    return trigfree_quat(u, v, sqrt(uu * dot(v, v)), uu);
+}
+#endif
+// trigfree:end quat_from_to
+
+// trigfree:begin rotation_from_direction
+#ifndef TRIGFREE_ROTATION_FROM_DIRECTION
+#define TRIGFREE_ROTATION_FROM_DIRECTION
+// The 2D rotation whose first column is normalize(d) (the rotation by atan2(d.y, d.x)); any
+// length (scaled by its largest component first); d = (0, 0) gives the identity, like
+// atan2(0, 0) = 0.
+float2x2 rotation_from_direction(float2 d)
+{
+    float big = max(abs(d.x), abs(d.y));
+    float2 n = float2(1.0, 0.0);
+    if (big > 0.0) {
+        n = d / big;
+        n *= rsqrt(dot(n, n));
+    }
+    return float2x2(n.x, -n.y, n.y, n.x);
+}
+#endif
+// trigfree:end rotation_from_direction
+
+// trigfree:begin basis_from_direction
+#ifndef TRIGFREE_BASIS_FROM_DIRECTION
+#define TRIGFREE_BASIS_FROM_DIRECTION
+// The orthonormal right-handed basis around the unit vector n, as the matrix with columns
+// t, b, n (Duff et al. 2017), written here row by row. Continuous except across n.z = 0.
+float3x3 basis_from_direction(float3 n)
+{
+    float s = n.z >= 0.0 ? 1.0 : -1.0;
+    float a = -1.0 / (s + n.z);
+    float k = n.x * n.y * a;
+    float3 t = float3(1.0 + s * n.x * n.x * a, s * k, -s * n.x);
+    float3 b = float3(k, s + n.y * n.y * a, -n.y);
+    return float3x3(t.x, b.x, n.x, t.y, b.y, n.y, t.z, b.z, n.z);
+}
+#endif
+// trigfree:end basis_from_direction
+
+// trigfree:begin angle_between
+#ifndef TRIGFREE_ANGLE_BETWEEN
+#define TRIGFREE_ANGLE_BETWEEN
+// The angle in [0, pi] between a and b, any lengths: atan2(|a x b|, a . b), accurate near 0
+// and pi. The 2D form uses the perp-dot.
+float angle_between(float3 a, float3 b)
+{
+    return atan2(length(cross(a, b)), dot(a, b));
+}
+float angle_between(float2 a, float2 b)
+{
+    return atan2(abs(a.x * b.y - a.y * b.x), dot(a, b));
+}
+#endif
+// trigfree:end angle_between
+
+// trigfree:begin snap4
+#ifndef TRIGFREE_SNAP4
+#define TRIGFREE_SNAP4
+// v snapped to the nearest of the 4 axis directions: the larger of |v.x|, |v.y| wins (ties go
+// to x); any non-zero length; v = (0, 0) gives (1, 0), like atan2(0, 0) = 0.
+float2 snap4(float2 v)
+{
+    return abs(v.x) >= abs(v.y) ? float2(v.x >= 0.0 ? 1.0 : -1.0, 0.0) : float2(0.0, v.y >= 0.0 ? 1.0 : -1.0);
+}
+#endif
+// trigfree:end snap4
+
+// trigfree:begin snap8
+#ifndef TRIGFREE_SNAP8
+#define TRIGFREE_SNAP8
+// The UNIT vector v snapped to the nearest of the 8 directions at multiples of pi/4: round(v *
+// sqrt(1 + sqrt(1/2))) picks the sector (a component becomes +-1 exactly when it is at least
+// sin(pi/8) = 1 / (2 sqrt(1 + sqrt(1/2))) in size), diagonals are scaled by sqrt(1/2).
+// A non-unit v gives wrong sectors; v = (0, 0) gives (0, 0).
+float2 snap8(float2 v)
+{
+    float2 g = round(v * 1.3065629648763766);
+    return g * ((g.x != 0.0 && g.y != 0.0) ? 0.70710678118654752 : 1.0);
+}
+#endif
+// trigfree:end snap8
