@@ -73,22 +73,27 @@ TRIGFREE_FN void trigfree_basis_from_direction(const float n[3], float t[3], flo
 
 /* The rotation R with R*from = to for unit vectors, row-major in out[9] (out[3*i + j] is row i,
    column j; R acts on column vectors). v = from x to, c = from . to:
-     c >= 0: R = c I + [v]x + v v^T / (1 + c)   (the direct formula: 1 + c >= 1, within a few eps)
-     c <  0: R = c I + [v]x + 2 w w^T - v v^T / (1 - c),  w = v / |v|
-   The second line is the same matrix (1/(1+c) + 1/(1-c) = 2/|v|^2), written as the half turn
-   about w composed with the direct rotation of -from onto to, so it never divides by 1 + c:
-   it stays a proper rotation (det +1, R^T R = I within a few eps) up to exact anti-parallel
-   inputs, where v = 0 and w is any unit vector orthogonal to from. w is made orthogonal to from
-   explicitly (v's rounding error is not) so that R*from = to holds there too. */
+     c >= 0: R = c I + [v]x + v v^T / (1 + c)   (the direct formula: 1 + c >= 1, a few eps)
+     c <  0: R = c I + [v]x + (1 - c) w w^T,   w = v / |v|
+   The second line is the same matrix (v v^T / (1 + c) = (1 - c) w w^T since |v|^2 = (1 - c)(1 + c)),
+   Rodrigues' formula with the unit axis w, and never divides by 1 + c: it stays a proper
+   rotation (det +1, R^T R = I within a few eps) up to exactly anti-parallel inputs, where v = 0
+   and w is any unit vector orthogonal to from (R is then the half turn 2 w w^T - I). w is made
+   orthogonal to from explicitly (the rounding error of v is not), so that R*from = to holds
+   near anti-parallel too; both lines are the minimal rotation (about from x to), so R is
+   continuous across c = 0. */
 TRIGFREE_FN void trigfree_rotation_align(const float from[3], const float to[3], float out[9])
 {
     const float vx = from[1] * to[2] - from[2] * to[1];
     const float vy = from[2] * to[0] - from[0] * to[2];
     const float vz = from[0] * to[1] - from[1] * to[0];
     const float c = from[0] * to[0] + from[1] * to[1] + from[2] * to[2];
-    float k, w[3] = {0.0f, 0.0f, 0.0f}, two = 0.0f;
+    float k, w[3];
     if (c >= 0.0f) {
         k = 1.0f / (1.0f + c);
+        w[0] = vx;
+        w[1] = vy;
+        w[2] = vz;
     } else {
         const float d = vx * from[0] + vy * from[1] + vz * from[2];
         float ww;
@@ -104,27 +109,27 @@ TRIGFREE_FN void trigfree_rotation_align(const float from[3], const float to[3],
         } else {
             trigfree_detail_perpendicular(from, w);
         }
-        k = -1.0f / (1.0f - c);
-        two = 2.0f;
+        k = 1.0f - c;
     }
-    out[0] = vx * vx * k + two * w[0] * w[0] + c;
-    out[1] = vx * vy * k + two * w[0] * w[1] - vz;
-    out[2] = vx * vz * k + two * w[0] * w[2] + vy;
-    out[3] = vy * vx * k + two * w[1] * w[0] + vz;
-    out[4] = vy * vy * k + two * w[1] * w[1] + c;
-    out[5] = vy * vz * k + two * w[1] * w[2] - vx;
-    out[6] = vz * vx * k + two * w[2] * w[0] - vy;
-    out[7] = vz * vy * k + two * w[2] * w[1] + vx;
-    out[8] = vz * vz * k + two * w[2] * w[2] + c;
+    out[0] = w[0] * w[0] * k + c;
+    out[1] = w[0] * w[1] * k - vz;
+    out[2] = w[0] * w[2] * k + vy;
+    out[3] = w[1] * w[0] * k + vz;
+    out[4] = w[1] * w[1] * k + c;
+    out[5] = w[1] * w[2] * k - vx;
+    out[6] = w[2] * w[0] * k - vy;
+    out[7] = w[2] * w[1] * k + vx;
+    out[8] = w[2] * w[2] * k + c;
 }
 
 /* Shared by both quaternion functions: m = |u||v| (1 for unit inputs), s = u x v, c = u . v.
    c >= 0: q = (m + c, s), normalized.
-   c <  0: q = (|n|^2, (m - c) n), normalized, n = s made orthogonal to u. The same quaternion
-   (multiply the first by m - c and use |s|^2 = (m - c)(m + c)), without the cancellation in
-   m + c: the half turn about n composed with the direct quaternion of -u onto v.
-   Exactly anti-parallel (n = 0): the half turn (0, p) about a unit p orthogonal to u. */
-TRIGFREE_FN void trigfree_detail_quat(const float u[3], const float v[3], float m, float uu, float q[4])
+   c <  0: q = (|n|^2 / (m - c), n), normalized, n = s made orthogonal to u. The same quaternion
+   (|s|^2 = (m - c)(m + c)) without the cancellation in m + c: the half turn about n composed
+   with the direct quaternion of -u onto v. Exactly anti-parallel (|n|^2 <= 1e-30 m^2, i.e. an
+   angle within 1e-15 of pi, where n is rounding noise): the half turn (0, p) about a unit p
+   orthogonal to u. mm = m * m = |u|^2 |v|^2. */
+TRIGFREE_FN void trigfree_detail_quat(const float u[3], const float v[3], float m, float uu, float mm, float q[4])
 {
     const float sx = u[1] * v[2] - u[2] * v[1];
     const float sy = u[2] * v[0] - u[0] * v[2];
@@ -140,11 +145,11 @@ TRIGFREE_FN void trigfree_detail_quat(const float u[3], const float v[3], float 
         const float d = (sx * u[0] + sy * u[1] + sz * u[2]) / uu;
         const float nx = sx - d * u[0], ny = sy - d * u[1], nz = sz - d * u[2];
         const float nn = nx * nx + ny * ny + nz * nz;
-        if (nn > 1e-30f) {
-            q[0] = nn;
-            q[1] = (m - c) * nx;
-            q[2] = (m - c) * ny;
-            q[3] = (m - c) * nz;
+        if (nn > 1e-30f * mm) {
+            q[0] = nn / (m - c);
+            q[1] = nx;
+            q[2] = ny;
+            q[3] = nz;
         } else {
             const float r = 1.0f / sqrtf(uu);
             const float unit[3] = {u[0] * r, u[1] * r, u[2] * r};
@@ -162,16 +167,17 @@ TRIGFREE_FN void trigfree_detail_quat(const float u[3], const float v[3], float 
 /* The unit quaternion (w, x, y, z) rotating the unit vector u onto the unit vector v. */
 TRIGFREE_FN void trigfree_quat_from_to_unit(const float u[3], const float v[3], float out_wxyz[4])
 {
-    trigfree_detail_quat(u, v, 1.0f, 1.0f, out_wxyz);
+    trigfree_detail_quat(u, v, 1.0f, 1.0f, 1.0f, out_wxyz);
 }
 
 /* The unit quaternion (w, x, y, z) rotating the direction of u onto the direction of v, for
-   vectors of any non-zero length (|u|^2 |v|^2 must not overflow); a zero vector gives NaN. */
+   vectors of any non-zero length (in float, |u| |v| within about 1e-15 .. 1e15 so that |u|^2 |v|^2
+   neither overflows nor underflows); a zero vector gives NaN. */
 TRIGFREE_FN void trigfree_quat_from_to(const float u[3], const float v[3], float out_wxyz[4])
 {
     const float uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
     const float vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-    trigfree_detail_quat(u, v, sqrtf(uu * vv), uu, out_wxyz);
+    trigfree_detail_quat(u, v, sqrtf(uu * vv), uu, uu * vv, out_wxyz);
 }
 
 /* The 2D rotation whose first column is normalize(d) (the rotation by atan2(d.y, d.x)),
@@ -273,22 +279,27 @@ TRIGFREE_FN void trigfree_basis_from_direction_d(const double n[3], double t[3],
 
 /* The rotation R with R*from = to for unit vectors, row-major in out[9] (out[3*i + j] is row i,
    column j; R acts on column vectors). v = from x to, c = from . to:
-     c >= 0: R = c I + [v]x + v v^T / (1 + c)   (the direct formula: 1 + c >= 1, within a few eps)
-     c <  0: R = c I + [v]x + 2 w w^T - v v^T / (1 - c),  w = v / |v|
-   The second line is the same matrix (1/(1+c) + 1/(1-c) = 2/|v|^2), written as the half turn
-   about w composed with the direct rotation of -from onto to, so it never divides by 1 + c:
-   it stays a proper rotation (det +1, R^T R = I within a few eps) up to exact anti-parallel
-   inputs, where v = 0 and w is any unit vector orthogonal to from. w is made orthogonal to from
-   explicitly (v's rounding error is not) so that R*from = to holds there too. */
+     c >= 0: R = c I + [v]x + v v^T / (1 + c)   (the direct formula: 1 + c >= 1, a few eps)
+     c <  0: R = c I + [v]x + (1 - c) w w^T,   w = v / |v|
+   The second line is the same matrix (v v^T / (1 + c) = (1 - c) w w^T since |v|^2 = (1 - c)(1 + c)),
+   Rodrigues' formula with the unit axis w, and never divides by 1 + c: it stays a proper
+   rotation (det +1, R^T R = I within a few eps) up to exactly anti-parallel inputs, where v = 0
+   and w is any unit vector orthogonal to from (R is then the half turn 2 w w^T - I). w is made
+   orthogonal to from explicitly (the rounding error of v is not), so that R*from = to holds
+   near anti-parallel too; both lines are the minimal rotation (about from x to), so R is
+   continuous across c = 0. */
 TRIGFREE_FN void trigfree_rotation_align_d(const double from[3], const double to[3], double out[9])
 {
     const double vx = from[1] * to[2] - from[2] * to[1];
     const double vy = from[2] * to[0] - from[0] * to[2];
     const double vz = from[0] * to[1] - from[1] * to[0];
     const double c = from[0] * to[0] + from[1] * to[1] + from[2] * to[2];
-    double k, w[3] = {0.0, 0.0, 0.0}, two = 0.0;
+    double k, w[3];
     if (c >= 0.0) {
         k = 1.0 / (1.0 + c);
+        w[0] = vx;
+        w[1] = vy;
+        w[2] = vz;
     } else {
         const double d = vx * from[0] + vy * from[1] + vz * from[2];
         double ww;
@@ -304,27 +315,27 @@ TRIGFREE_FN void trigfree_rotation_align_d(const double from[3], const double to
         } else {
             trigfree_detail_perpendicular_d(from, w);
         }
-        k = -1.0 / (1.0 - c);
-        two = 2.0;
+        k = 1.0 - c;
     }
-    out[0] = vx * vx * k + two * w[0] * w[0] + c;
-    out[1] = vx * vy * k + two * w[0] * w[1] - vz;
-    out[2] = vx * vz * k + two * w[0] * w[2] + vy;
-    out[3] = vy * vx * k + two * w[1] * w[0] + vz;
-    out[4] = vy * vy * k + two * w[1] * w[1] + c;
-    out[5] = vy * vz * k + two * w[1] * w[2] - vx;
-    out[6] = vz * vx * k + two * w[2] * w[0] - vy;
-    out[7] = vz * vy * k + two * w[2] * w[1] + vx;
-    out[8] = vz * vz * k + two * w[2] * w[2] + c;
+    out[0] = w[0] * w[0] * k + c;
+    out[1] = w[0] * w[1] * k - vz;
+    out[2] = w[0] * w[2] * k + vy;
+    out[3] = w[1] * w[0] * k + vz;
+    out[4] = w[1] * w[1] * k + c;
+    out[5] = w[1] * w[2] * k - vx;
+    out[6] = w[2] * w[0] * k - vy;
+    out[7] = w[2] * w[1] * k + vx;
+    out[8] = w[2] * w[2] * k + c;
 }
 
 /* Shared by both quaternion functions: m = |u||v| (1 for unit inputs), s = u x v, c = u . v.
    c >= 0: q = (m + c, s), normalized.
-   c <  0: q = (|n|^2, (m - c) n), normalized, n = s made orthogonal to u. The same quaternion
-   (multiply the first by m - c and use |s|^2 = (m - c)(m + c)), without the cancellation in
-   m + c: the half turn about n composed with the direct quaternion of -u onto v.
-   Exactly anti-parallel (n = 0): the half turn (0, p) about a unit p orthogonal to u. */
-TRIGFREE_FN void trigfree_detail_quat_d(const double u[3], const double v[3], double m, double uu, double q[4])
+   c <  0: q = (|n|^2 / (m - c), n), normalized, n = s made orthogonal to u. The same quaternion
+   (|s|^2 = (m - c)(m + c)) without the cancellation in m + c: the half turn about n composed
+   with the direct quaternion of -u onto v. Exactly anti-parallel (|n|^2 <= 1e-30 m^2, i.e. an
+   angle within 1e-15 of pi, where n is rounding noise): the half turn (0, p) about a unit p
+   orthogonal to u. mm = m * m = |u|^2 |v|^2. */
+TRIGFREE_FN void trigfree_detail_quat_d(const double u[3], const double v[3], double m, double uu, double mm, double q[4])
 {
     const double sx = u[1] * v[2] - u[2] * v[1];
     const double sy = u[2] * v[0] - u[0] * v[2];
@@ -340,11 +351,11 @@ TRIGFREE_FN void trigfree_detail_quat_d(const double u[3], const double v[3], do
         const double d = (sx * u[0] + sy * u[1] + sz * u[2]) / uu;
         const double nx = sx - d * u[0], ny = sy - d * u[1], nz = sz - d * u[2];
         const double nn = nx * nx + ny * ny + nz * nz;
-        if (nn > 1e-30) {
-            q[0] = nn;
-            q[1] = (m - c) * nx;
-            q[2] = (m - c) * ny;
-            q[3] = (m - c) * nz;
+        if (nn > 1e-30 * mm) {
+            q[0] = nn / (m - c);
+            q[1] = nx;
+            q[2] = ny;
+            q[3] = nz;
         } else {
             const double r = 1.0 / sqrt(uu);
             const double unit[3] = {u[0] * r, u[1] * r, u[2] * r};
@@ -362,16 +373,17 @@ TRIGFREE_FN void trigfree_detail_quat_d(const double u[3], const double v[3], do
 /* The unit quaternion (w, x, y, z) rotating the unit vector u onto the unit vector v. */
 TRIGFREE_FN void trigfree_quat_from_to_unit_d(const double u[3], const double v[3], double out_wxyz[4])
 {
-    trigfree_detail_quat_d(u, v, 1.0, 1.0, out_wxyz);
+    trigfree_detail_quat_d(u, v, 1.0, 1.0, 1.0, out_wxyz);
 }
 
 /* The unit quaternion (w, x, y, z) rotating the direction of u onto the direction of v, for
-   vectors of any non-zero length (|u|^2 |v|^2 must not overflow); a zero vector gives NaN. */
+   vectors of any non-zero length (in float, |u| |v| within about 1e-15 .. 1e15 so that |u|^2 |v|^2
+   neither overflows nor underflows); a zero vector gives NaN. */
 TRIGFREE_FN void trigfree_quat_from_to_d(const double u[3], const double v[3], double out_wxyz[4])
 {
     const double uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
     const double vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-    trigfree_detail_quat_d(u, v, sqrt(uu * vv), uu, out_wxyz);
+    trigfree_detail_quat_d(u, v, sqrt(uu * vv), uu, uu * vv, out_wxyz);
 }
 
 /* The 2D rotation whose first column is normalize(d) (the rotation by atan2(d.y, d.x)),

@@ -28,25 +28,25 @@ float3 trigfree_perpendicular(float3 n)
 #define TRIGFREE_ROTATION_ALIGN
 // The rotation R with mul(R, from) = to, for unit vectors; a proper rotation everywhere.
 // v = from x to, c = from . to. c >= 0: R = c I + [v]x + v v^T / (1 + c). c < 0: the same
-// matrix written as c I + [v]x + 2 w w^T - v v^T / (1 - c) with w = v / |v| (made orthogonal to
-// from): no division by 1 + c; exactly anti-parallel inputs give the half turn about a w
-// orthogonal to from.
+// matrix as Rodrigues' formula c I + [v]x + (1 - c) w w^T with the unit axis w = v / |v| (made
+// orthogonal to from), which never divides by 1 + c; exactly anti-parallel inputs give the half
+// turn about a unit w orthogonal to from. Both are the minimal rotation: continuous at c = 0.
 float3x3 rotation_align(float3 from, float3 to)
 {
     float3 v = cross(from, to);
     float c = dot(from, to);
-    float k = 1.0 / (1.0 + c);
-    float3 w = float3(0.0, 0.0, 0.0);
-    if (c < 0.0) {
+    float3 w = v;
+    float k;
+    if (c >= 0.0) {
+        k = 1.0 / (1.0 + c);
+    } else {
         w = v - dot(v, from) * from;
         float ww = dot(w, w);
         w = ww > 1e-30 ? w * rsqrt(ww) : trigfree_perpendicular(from);
-        k = -1.0 / (1.0 - c);
+        k = 1.0 - c;
     }
-    float3 vk = v * k;
-    float3 w2 = 2.0 * w;
-    return float3x3(v.x * vk + w.x * w2, v.y * vk + w.y * w2, v.z * vk + w.z * w2)
-         + float3x3(c, -v.z, v.y, v.z, c, -v.x, -v.y, v.x, c);
+    float3 wk = w * k;
+    return float3x3(w.x * wk, w.y * wk, w.z * wk) + float3x3(c, -v.z, v.y, v.z, c, -v.x, -v.y, v.x, c);  // rows
 }
 #endif
 // trigfree:end rotation_align
@@ -54,11 +54,12 @@ float3x3 rotation_align(float3 from, float3 to)
 // trigfree:begin trigfree_quat
 #ifndef TRIGFREE_QUAT
 #define TRIGFREE_QUAT
-// The shared body of the quaternion functions: m = |u||v|, uu = |u|^2. c >= 0: (s, m + c)
-// normalized, s = u x v. c < 0: (n (m - c), |n|^2) normalized with n = s made orthogonal to u,
-// the same quaternion without the cancellation in m + c; exactly anti-parallel: (p, 0), the half
-// turn about a unit p orthogonal to u.
-float4 trigfree_quat(float3 u, float3 v, float m, float uu)
+// The shared body of the quaternion functions: m = |u||v|, uu = |u|^2, mm = m * m. c >= 0:
+// (s, m + c) normalized, s = u x v. c < 0: (n, |n|^2 / (m - c)) normalized with n = s made
+// orthogonal to u: the same quaternion (|s|^2 = (m - c)(m + c)) without the cancellation in
+// m + c. Exactly anti-parallel (|n|^2 <= 1e-30 mm: n is rounding noise): (p, 0), the half turn
+// about a unit p orthogonal to u.
+float4 trigfree_quat(float3 u, float3 v, float m, float uu, float mm)
 {
     float3 s = cross(u, v);
     float c = dot(u, v);
@@ -66,7 +67,7 @@ float4 trigfree_quat(float3 u, float3 v, float m, float uu)
     if (c < 0.0) {
         float3 n = s - (dot(s, u) / uu) * u;
         float nn = dot(n, n);
-        q = nn > 1e-30 ? float4(n * (m - c), nn) : float4(trigfree_perpendicular(u * rsqrt(uu)), 0.0);
+        q = nn > 1e-30 * mm ? float4(n, nn / (m - c)) : float4(trigfree_perpendicular(u * rsqrt(uu)), 0.0);
     }
     return q * rsqrt(dot(q, q));
 }
@@ -79,7 +80,7 @@ float4 trigfree_quat(float3 u, float3 v, float m, float uu)
 // The unit quaternion float4(xyz, w) rotating the unit vector u onto the unit vector v.
 float4 quat_from_to_unit(float3 u, float3 v)
 {
-    return trigfree_quat(u, v, 1.0, 1.0);
+    return trigfree_quat(u, v, 1.0, 1.0, 1.0);
 }
 #endif
 // trigfree:end quat_from_to_unit
@@ -88,11 +89,13 @@ float4 quat_from_to_unit(float3 u, float3 v)
 #ifndef TRIGFREE_QUAT_FROM_TO
 #define TRIGFREE_QUAT_FROM_TO
 // The unit quaternion float4(xyz, w) rotating the direction of u onto the direction of v, any
-// non-zero lengths (|u|^2 |v|^2 must not overflow); a zero vector gives NaN.
+// non-zero lengths (|u| |v| within about 1e-15 .. 1e15, so that |u|^2 |v|^2 neither overflows
+// nor underflows); a zero vector gives NaN.
 float4 quat_from_to(float3 u, float3 v)
 {
     float uu = dot(u, u);
-    return trigfree_quat(u, v, sqrt(uu * dot(v, v)), uu);
+    float mm = uu * dot(v, v);
+    return trigfree_quat(u, v, sqrt(mm), uu, mm);
 }
 #endif
 // trigfree:end quat_from_to
