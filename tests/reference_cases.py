@@ -125,7 +125,10 @@ def check(inputs: np.ndarray, outputs: np.ndarray, dtype: type) -> dict[str, flo
         found[name] = float(np.nanmax(err) / scale) if np.all(np.isfinite(err)) else float("inf")
 
     worst("align_orthogonality", np.abs(np.einsum("nki,nkj->nij", R, R) - eye).max(axis=(1, 2)))
-    worst("align_det", np.abs(np.linalg.det(R.astype(float)).astype(LD) - 1))
+    det = (R[:, 0, 0] * (R[:, 1, 1] * R[:, 2, 2] - R[:, 1, 2] * R[:, 2, 1])
+           - R[:, 0, 1] * (R[:, 1, 0] * R[:, 2, 2] - R[:, 1, 2] * R[:, 2, 0])
+           + R[:, 0, 2] * (R[:, 1, 0] * R[:, 2, 1] - R[:, 1, 1] * R[:, 2, 0]))
+    worst("align_det", np.abs(det - 1))
     worst("align_maps_from_to", np.abs(np.einsum("nij,nj->ni", R, a) - b).max(axis=1))
     qa = _true_quat(a, b)
     true_R = np.stack([_rotate(qa, np.tile(e, (len(a), 1))) for e in eye], axis=2)
@@ -158,9 +161,9 @@ def check(inputs: np.ndarray, outputs: np.ndarray, dtype: type) -> dict[str, flo
 
 # The bounds every language must meet, in eps of its float type (snaps: wrong counts).
 BOUNDS = {
-    # Measured worst cases over these points: 10.5 (f32) and 11.2 (f64) eps, in the c < 0
-    # branch, from the rounding of |w| (Rodrigues' (1 - c) w w^T term) and of non-unit inputs.
-    "align_orthogonality": 12,
+    # Measured worst cases over these points: 5.4 (f32) and 6.7 (f64) eps, in the c < 0 branch
+    # (the rounding of |n|^2 in Rodrigues' term, and inputs that are unit only to rounding).
+    "align_orthogonality": 8,
     "align_det": 10,
     "align_maps_from_to": 6,
     "align_is_minimal_rotation": 64,

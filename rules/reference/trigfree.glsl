@@ -27,25 +27,23 @@ vec3 trigfree_perpendicular(vec3 n)
 #ifndef TRIGFREE_ROTATION_ALIGN
 #define TRIGFREE_ROTATION_ALIGN
 // The rotation R with R * from = to, for unit vectors; a proper rotation everywhere.
-// v = from x to, c = from . to. c >= 0: R = c I + [v]x + v v^T / (1 + c). c < 0: the same
-// matrix as Rodrigues' formula c I + [v]x + (1 - c) w w^T with the unit axis w = v / |v| (made
-// orthogonal to from), which never divides by 1 + c; exactly anti-parallel inputs give the half
-// turn about a unit w orthogonal to from. Both are the minimal rotation: continuous at c = 0.
+// v = from x to, c = from . to, n = v made orthogonal to from (v's rounding error is not).
+// c >= 0: R = c I + [v]x + n n^T / (1 + c). c < 0: the same matrix as Rodrigues' formula
+// c I + [v]x + n n^T (1 - c) / |n|^2, which never divides by 1 + c. Both are the minimal
+// rotation, so R is continuous at c = 0; exactly anti-parallel inputs (|n|^2 <= 1e-30) give the
+// half turn about a unit vector orthogonal to from.
 mat3 rotation_align(vec3 from, vec3 to)
 {
     vec3 v = cross(from, to);
     float c = dot(from, to);
-    vec3 w = v;
-    float k;
-    if (c >= 0.0) {
-        k = 1.0 / (1.0 + c);
-    } else {
-        w = v - dot(v, from) * from;
-        float ww = dot(w, w);
-        w = ww > 1e-30 ? w * inversesqrt(ww) : trigfree_perpendicular(from);
+    vec3 n = v - dot(v, from) * from;
+    float nn = dot(n, n);
+    float k = c >= 0.0 ? 1.0 / (1.0 + c) : (1.0 - c) / nn;
+    if (c < 0.0 && !(nn > 1e-30)) {
+        n = trigfree_perpendicular(from);
         k = 1.0 - c;
     }
-    return outerProduct(w, w * k) + mat3(c, v.z, -v.y, -v.z, c, v.x, v.y, -v.x, c);  // columns
+    return outerProduct(n, n * k) + mat3(c, v.z, -v.y, -v.z, c, v.x, v.y, -v.x, c);  // columns
 }
 #endif
 // trigfree:end rotation_align

@@ -72,54 +72,46 @@ TRIGFREE_FN void trigfree_basis_from_direction(const float n[3], float t[3], flo
 }
 
 /* The rotation R with R*from = to for unit vectors, row-major in out[9] (out[3*i + j] is row i,
-   column j; R acts on column vectors). v = from x to, c = from . to:
-     c >= 0: R = c I + [v]x + v v^T / (1 + c)   (the direct formula: 1 + c >= 1, a few eps)
-     c <  0: R = c I + [v]x + (1 - c) w w^T,   w = v / |v|
-   The second line is the same matrix (v v^T / (1 + c) = (1 - c) w w^T since |v|^2 = (1 - c)(1 + c)),
-   Rodrigues' formula with the unit axis w, and never divides by 1 + c: it stays a proper
-   rotation (det +1, R^T R = I within a few eps) up to exactly anti-parallel inputs, where v = 0
-   and w is any unit vector orthogonal to from (R is then the half turn 2 w w^T - I). w is made
-   orthogonal to from explicitly (the rounding error of v is not), so that R*from = to holds
-   near anti-parallel too; both lines are the minimal rotation (about from x to), so R is
-   continuous across c = 0. */
+   column j; R acts on column vectors). v = from x to, c = from . to, n = v made orthogonal to
+   from (v's rounding error is not; n = v in exact arithmetic):
+     c >= 0: R = c I + [v]x + n n^T / (1 + c)         (the direct formula: 1 + c >= 1)
+     c <  0: R = c I + [v]x + n n^T (1 - c) / |n|^2   (Rodrigues' formula with the axis n / |n|)
+   The two are the same matrix (|v|^2 = (1 - c)(1 + c)), the minimal rotation about from x to, so
+   R is continuous across c = 0; the second never divides by 1 + c, and stays a proper rotation
+   (det +1, R^T R = I within about 10 eps) up to exactly anti-parallel inputs. There (|n|^2 <=
+   1e-30, where n is rounding noise) R is the half turn 2 p p^T - I about a unit p orthogonal to
+   from. One division, selected without a branch: a branch on the sign of c mispredicts half the
+   time on random directions. */
 TRIGFREE_FN void trigfree_rotation_align(const float from[3], const float to[3], float out[9])
 {
     const float vx = from[1] * to[2] - from[2] * to[1];
     const float vy = from[2] * to[0] - from[0] * to[2];
     const float vz = from[0] * to[1] - from[1] * to[0];
     const float c = from[0] * to[0] + from[1] * to[1] + from[2] * to[2];
-    float k, w[3];
-    if (c >= 0.0f) {
-        k = 1.0f / (1.0f + c);
-        w[0] = vx;
-        w[1] = vy;
-        w[2] = vz;
-    } else {
-        const float d = vx * from[0] + vy * from[1] + vz * from[2];
-        float ww;
-        w[0] = vx - d * from[0];
-        w[1] = vy - d * from[1];
-        w[2] = vz - d * from[2];
-        ww = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
-        if (ww > 1e-30f) {
-            const float inv = 1.0f / sqrtf(ww);
-            w[0] *= inv;
-            w[1] *= inv;
-            w[2] *= inv;
-        } else {
-            trigfree_detail_perpendicular(from, w);
-        }
+    const float d = vx * from[0] + vy * from[1] + vz * from[2];
+    /* 1 for c >= +0, else 0: the select as arithmetic (exact), which compilers keep branch-free.
+       At c = -0 either formula is right. */
+    const float up = 0.5f + 0.5f * copysignf(1.0f, c);
+    float n[3], nn, den, k;
+    n[0] = vx - d * from[0];
+    n[1] = vy - d * from[1];
+    n[2] = vz - d * from[2];
+    nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+    den = up * (1.0f + c) + (1.0f - up) * nn; /* 1 + c >= 1 when c >= 0, |n|^2 otherwise */
+    k = (1.0f - (1.0f - up) * c) / den;
+    if (!(den > 1e-30f)) {
+        trigfree_detail_perpendicular(from, n);
         k = 1.0f - c;
     }
-    out[0] = w[0] * w[0] * k + c;
-    out[1] = w[0] * w[1] * k - vz;
-    out[2] = w[0] * w[2] * k + vy;
-    out[3] = w[1] * w[0] * k + vz;
-    out[4] = w[1] * w[1] * k + c;
-    out[5] = w[1] * w[2] * k - vx;
-    out[6] = w[2] * w[0] * k - vy;
-    out[7] = w[2] * w[1] * k + vx;
-    out[8] = w[2] * w[2] * k + c;
+    out[0] = n[0] * n[0] * k + c;
+    out[1] = n[0] * n[1] * k - vz;
+    out[2] = n[0] * n[2] * k + vy;
+    out[3] = n[1] * n[0] * k + vz;
+    out[4] = n[1] * n[1] * k + c;
+    out[5] = n[1] * n[2] * k - vx;
+    out[6] = n[2] * n[0] * k - vy;
+    out[7] = n[2] * n[1] * k + vx;
+    out[8] = n[2] * n[2] * k + c;
 }
 
 /* Shared by both quaternion functions: m = |u||v| (1 for unit inputs), s = u x v, c = u . v.
@@ -278,54 +270,46 @@ TRIGFREE_FN void trigfree_basis_from_direction_d(const double n[3], double t[3],
 }
 
 /* The rotation R with R*from = to for unit vectors, row-major in out[9] (out[3*i + j] is row i,
-   column j; R acts on column vectors). v = from x to, c = from . to:
-     c >= 0: R = c I + [v]x + v v^T / (1 + c)   (the direct formula: 1 + c >= 1, a few eps)
-     c <  0: R = c I + [v]x + (1 - c) w w^T,   w = v / |v|
-   The second line is the same matrix (v v^T / (1 + c) = (1 - c) w w^T since |v|^2 = (1 - c)(1 + c)),
-   Rodrigues' formula with the unit axis w, and never divides by 1 + c: it stays a proper
-   rotation (det +1, R^T R = I within a few eps) up to exactly anti-parallel inputs, where v = 0
-   and w is any unit vector orthogonal to from (R is then the half turn 2 w w^T - I). w is made
-   orthogonal to from explicitly (the rounding error of v is not), so that R*from = to holds
-   near anti-parallel too; both lines are the minimal rotation (about from x to), so R is
-   continuous across c = 0. */
+   column j; R acts on column vectors). v = from x to, c = from . to, n = v made orthogonal to
+   from (v's rounding error is not; n = v in exact arithmetic):
+     c >= 0: R = c I + [v]x + n n^T / (1 + c)         (the direct formula: 1 + c >= 1)
+     c <  0: R = c I + [v]x + n n^T (1 - c) / |n|^2   (Rodrigues' formula with the axis n / |n|)
+   The two are the same matrix (|v|^2 = (1 - c)(1 + c)), the minimal rotation about from x to, so
+   R is continuous across c = 0; the second never divides by 1 + c, and stays a proper rotation
+   (det +1, R^T R = I within about 10 eps) up to exactly anti-parallel inputs. There (|n|^2 <=
+   1e-30, where n is rounding noise) R is the half turn 2 p p^T - I about a unit p orthogonal to
+   from. One division, selected without a branch: a branch on the sign of c mispredicts half the
+   time on random directions. */
 TRIGFREE_FN void trigfree_rotation_align_d(const double from[3], const double to[3], double out[9])
 {
     const double vx = from[1] * to[2] - from[2] * to[1];
     const double vy = from[2] * to[0] - from[0] * to[2];
     const double vz = from[0] * to[1] - from[1] * to[0];
     const double c = from[0] * to[0] + from[1] * to[1] + from[2] * to[2];
-    double k, w[3];
-    if (c >= 0.0) {
-        k = 1.0 / (1.0 + c);
-        w[0] = vx;
-        w[1] = vy;
-        w[2] = vz;
-    } else {
-        const double d = vx * from[0] + vy * from[1] + vz * from[2];
-        double ww;
-        w[0] = vx - d * from[0];
-        w[1] = vy - d * from[1];
-        w[2] = vz - d * from[2];
-        ww = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
-        if (ww > 1e-30) {
-            const double inv = 1.0 / sqrt(ww);
-            w[0] *= inv;
-            w[1] *= inv;
-            w[2] *= inv;
-        } else {
-            trigfree_detail_perpendicular_d(from, w);
-        }
+    const double d = vx * from[0] + vy * from[1] + vz * from[2];
+    /* 1 for c >= +0, else 0: the select as arithmetic (exact), which compilers keep branch-free.
+       At c = -0 either formula is right. */
+    const double up = 0.5 + 0.5 * copysign(1.0, c);
+    double n[3], nn, den, k;
+    n[0] = vx - d * from[0];
+    n[1] = vy - d * from[1];
+    n[2] = vz - d * from[2];
+    nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+    den = up * (1.0 + c) + (1.0 - up) * nn; /* 1 + c >= 1 when c >= 0, |n|^2 otherwise */
+    k = (1.0 - (1.0 - up) * c) / den;
+    if (!(den > 1e-30)) {
+        trigfree_detail_perpendicular_d(from, n);
         k = 1.0 - c;
     }
-    out[0] = w[0] * w[0] * k + c;
-    out[1] = w[0] * w[1] * k - vz;
-    out[2] = w[0] * w[2] * k + vy;
-    out[3] = w[1] * w[0] * k + vz;
-    out[4] = w[1] * w[1] * k + c;
-    out[5] = w[1] * w[2] * k - vx;
-    out[6] = w[2] * w[0] * k - vy;
-    out[7] = w[2] * w[1] * k + vx;
-    out[8] = w[2] * w[2] * k + c;
+    out[0] = n[0] * n[0] * k + c;
+    out[1] = n[0] * n[1] * k - vz;
+    out[2] = n[0] * n[2] * k + vy;
+    out[3] = n[1] * n[0] * k + vz;
+    out[4] = n[1] * n[1] * k + c;
+    out[5] = n[1] * n[2] * k - vx;
+    out[6] = n[2] * n[0] * k - vy;
+    out[7] = n[2] * n[1] * k + vx;
+    out[8] = n[2] * n[2] * k + c;
 }
 
 /* Shared by both quaternion functions: m = |u||v| (1 for unit inputs), s = u x v, c = u . v.

@@ -27,26 +27,24 @@ float3 trigfree_perpendicular(float3 n)
 #ifndef TRIGFREE_ROTATION_ALIGN
 #define TRIGFREE_ROTATION_ALIGN
 // The rotation R with mul(R, from) = to, for unit vectors; a proper rotation everywhere.
-// v = from x to, c = from . to. c >= 0: R = c I + [v]x + v v^T / (1 + c). c < 0: the same
-// matrix as Rodrigues' formula c I + [v]x + (1 - c) w w^T with the unit axis w = v / |v| (made
-// orthogonal to from), which never divides by 1 + c; exactly anti-parallel inputs give the half
-// turn about a unit w orthogonal to from. Both are the minimal rotation: continuous at c = 0.
+// v = from x to, c = from . to, n = v made orthogonal to from (v's rounding error is not).
+// c >= 0: R = c I + [v]x + n n^T / (1 + c). c < 0: the same matrix as Rodrigues' formula
+// c I + [v]x + n n^T (1 - c) / |n|^2, which never divides by 1 + c. Both are the minimal
+// rotation, so R is continuous at c = 0; exactly anti-parallel inputs (|n|^2 <= 1e-30) give the
+// half turn about a unit vector orthogonal to from.
 float3x3 rotation_align(float3 from, float3 to)
 {
     float3 v = cross(from, to);
     float c = dot(from, to);
-    float3 w = v;
-    float k;
-    if (c >= 0.0) {
-        k = 1.0 / (1.0 + c);
-    } else {
-        w = v - dot(v, from) * from;
-        float ww = dot(w, w);
-        w = ww > 1e-30 ? w * rsqrt(ww) : trigfree_perpendicular(from);
+    float3 n = v - dot(v, from) * from;
+    float nn = dot(n, n);
+    float k = c >= 0.0 ? 1.0 / (1.0 + c) : (1.0 - c) / nn;
+    if (c < 0.0 && !(nn > 1e-30)) {
+        n = trigfree_perpendicular(from);
         k = 1.0 - c;
     }
-    float3 wk = w * k;
-    return float3x3(w.x * wk, w.y * wk, w.z * wk) + float3x3(c, -v.z, v.y, v.z, c, -v.x, -v.y, v.x, c);  // rows
+    float3 nk = n * k;
+    return float3x3(n.x * nk, n.y * nk, n.z * nk) + float3x3(c, -v.z, v.y, v.z, c, -v.x, -v.y, v.x, c);  // rows
 }
 #endif
 // trigfree:end rotation_align
