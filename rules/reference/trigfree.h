@@ -127,27 +127,22 @@ TRIGFREE_FN void trigfree_detail_quat(const float u[3], const float v[3], float 
     const float sy = u[2] * v[0] - u[0] * v[2];
     const float sz = u[0] * v[1] - u[1] * v[0];
     const float c = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    /* n: s made orthogonal to u (harmless for c >= 0, where s is accurate anyway) */
+    const float d = (sx * u[0] + sy * u[1] + sz * u[2]) / uu;
+    const float nx = sx - d * u[0], ny = sy - d * u[1], nz = sz - d * u[2];
+    const float nn = nx * nx + ny * ny + nz * nz;
+    /* 1 for c >= +0, else 0: the two cases selected by arithmetic (exact), no branch to mispredict */
+    const float up = 0.5f + 0.5f * copysignf(1.0f, c);
     float inv;
-    if (c >= 0.0f) {
-        q[0] = m + c;
-        q[1] = sx;
-        q[2] = sy;
-        q[3] = sz;
-    } else {
-        const float d = (sx * u[0] + sy * u[1] + sz * u[2]) / uu;
-        const float nx = sx - d * u[0], ny = sy - d * u[1], nz = sz - d * u[2];
-        const float nn = nx * nx + ny * ny + nz * nz;
-        if (nn > 1e-30f * mm) {
-            q[0] = nn / (m - c);
-            q[1] = nx;
-            q[2] = ny;
-            q[3] = nz;
-        } else {
-            const float r = 1.0f / sqrtf(uu);
-            const float unit[3] = {u[0] * r, u[1] * r, u[2] * r};
-            q[0] = 0.0f;
-            trigfree_detail_perpendicular(unit, q + 1);
-        }
+    q[0] = up * (m + c) + (1.0f - up) * (nn / (m - c + up));
+    q[1] = nx;
+    q[2] = ny;
+    q[3] = nz;
+    if (!(nn > 1e-30f * mm) && up == 0.0f) {
+        const float r = 1.0f / sqrtf(uu);
+        const float unit[3] = {u[0] * r, u[1] * r, u[2] * r};
+        q[0] = 0.0f;
+        trigfree_detail_perpendicular(unit, q + 1);
     }
     inv = 1.0f / sqrtf(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
     q[0] *= inv;
@@ -325,27 +320,22 @@ TRIGFREE_FN void trigfree_detail_quat_d(const double u[3], const double v[3], do
     const double sy = u[2] * v[0] - u[0] * v[2];
     const double sz = u[0] * v[1] - u[1] * v[0];
     const double c = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    /* n: s made orthogonal to u (harmless for c >= 0, where s is accurate anyway) */
+    const double d = (sx * u[0] + sy * u[1] + sz * u[2]) / uu;
+    const double nx = sx - d * u[0], ny = sy - d * u[1], nz = sz - d * u[2];
+    const double nn = nx * nx + ny * ny + nz * nz;
+    /* 1 for c >= +0, else 0: the two cases selected by arithmetic (exact), no branch to mispredict */
+    const double up = 0.5 + 0.5 * copysign(1.0, c);
     double inv;
-    if (c >= 0.0) {
-        q[0] = m + c;
-        q[1] = sx;
-        q[2] = sy;
-        q[3] = sz;
-    } else {
-        const double d = (sx * u[0] + sy * u[1] + sz * u[2]) / uu;
-        const double nx = sx - d * u[0], ny = sy - d * u[1], nz = sz - d * u[2];
-        const double nn = nx * nx + ny * ny + nz * nz;
-        if (nn > 1e-30 * mm) {
-            q[0] = nn / (m - c);
-            q[1] = nx;
-            q[2] = ny;
-            q[3] = nz;
-        } else {
-            const double r = 1.0 / sqrt(uu);
-            const double unit[3] = {u[0] * r, u[1] * r, u[2] * r};
-            q[0] = 0.0;
-            trigfree_detail_perpendicular_d(unit, q + 1);
-        }
+    q[0] = up * (m + c) + (1.0 - up) * (nn / (m - c + up));
+    q[1] = nx;
+    q[2] = ny;
+    q[3] = nz;
+    if (!(nn > 1e-30 * mm) && up == 0.0) {
+        const double r = 1.0 / sqrt(uu);
+        const double unit[3] = {u[0] * r, u[1] * r, u[2] * r};
+        q[0] = 0.0;
+        trigfree_detail_perpendicular_d(unit, q + 1);
     }
     inv = 1.0 / sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
     q[0] *= inv;
