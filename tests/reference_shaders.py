@@ -8,8 +8,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-
 from reference_cases import IN, OUT
+
 from verify import gpu
 
 GROUP = 64

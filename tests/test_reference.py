@@ -19,11 +19,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 import reference_cases as cases
-from tools import REPO, missing, notrig_command, require_tool
-
 from notrig.rules import reference
+from tools import REPO, missing, notrig_command, require_tool
 
 LIBRARY = REPO / "rules" / "reference"
 PROGRAMS = REPO / "tests" / "reference"
@@ -123,6 +121,7 @@ def test_glm_and_eigen_overloads_come_with_a_second_include(tmp_path: Path) -> N
 
 def test_glsl_on_llvmpipe(inputs: np.ndarray) -> None:
     import reference_shaders as shaders
+
     from verify.native import ToolMissing
 
     try:
@@ -134,6 +133,7 @@ def test_glsl_on_llvmpipe(inputs: np.ndarray) -> None:
 
 def test_hlsl_on_llvmpipe(inputs: np.ndarray, tmp_path: Path) -> None:
     import reference_shaders as shaders
+
     from verify.native import ToolMissing
 
     require_tool("glslangValidator")
@@ -287,3 +287,31 @@ def test_wheel_ships_the_library(tmp_path: Path) -> None:
             member = f"notrig/rules/reference/{file}"
             assert member in names
             assert archive.read(member) == (LIBRARY / file).read_bytes()
+
+
+# --- the benchmark runs ----------------------------------------------------------------------
+
+
+def test_bench_quick_writes_finite_studies(tmp_path: Path) -> None:
+    """A smoke test, not a measurement: no timing threshold, only finite positive ratios and the
+    study format rules/measurements.py reads."""
+    require_tool("g++")
+    out = tmp_path / "reference.json"
+    done = subprocess.run([sys.executable, str(REPO / "bench" / "reference.py"), "--quick", "--json", str(out)],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    import json
+
+    found = json.loads(out.read_text())
+    assert [s["rule"] for s in found] == ["NT201", "NT202", "NT302"]
+    for study in found:
+        assert set(study) == {"rule", "title", "command", "lines", "data"} and study["lines"]
+        assert study["lines"][0] in done.stdout
+    speeds = [found[0]["data"]["align_speed"], found[1]["data"]["quat_speed"], found[2]["data"]["angle_speed"]]
+    for speed in speeds:
+        for t in ("float", "double"):
+            assert 0 < speed[t]["ratio"] < float("inf")
+    # The accuracy figures are not timings: they must show the pitfalls, whatever the load.
+    assert found[0]["data"]["align_near_antiparallel"]["float"]["rewrite_orthogonality_eps"] < 10
+    assert found[1]["data"]["quat_near_antiparallel_rad"]["float"]["fixed_1e-6"] > 1e-4
+    assert found[2]["data"]["angle_near_0_rad"]["float"]["rewrite"] < 1e-6

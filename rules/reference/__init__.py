@@ -13,7 +13,7 @@ and an untested translation would be a toy; `text("metal")` says so.
 from __future__ import annotations
 
 import re
-from functools import lru_cache
+from functools import cache, lru_cache
 from importlib import resources
 
 HEADER = "trigfree.h"
@@ -47,7 +47,7 @@ def text(language_name: str) -> str:
     return resources.files(__name__).joinpath(FILES[language_name]).read_text(encoding="utf-8")
 
 
-@lru_cache(maxsize=None)
+@cache
 def blocks(language_name: str) -> dict[str, str]:
     """Every delimited function of a shading-language file, name -> its text with delimiters."""
     if language_name not in PASTED:
