@@ -315,3 +315,11 @@ def test_bench_quick_writes_finite_studies(tmp_path: Path) -> None:
     assert found[0]["data"]["align_near_antiparallel"]["float"]["rewrite_orthogonality_eps"] < 10
     assert found[1]["data"]["quat_near_antiparallel_rad"]["float"]["fixed_1e-6"] > 1e-4
     assert found[2]["data"]["angle_near_0_rad"]["float"]["rewrite"] < 1e-6
+
+
+def test_documented_edge_cases(tmp_path: Path) -> None:
+    gcc = require_tool("gcc")
+    exe = tmp_path / "edges"
+    _compile([gcc, "-std=gnu99", "-Wall", "-Werror", "-O2", f"-I{LIBRARY}", str(PROGRAMS / "edges.c"), "-lm", "-o", str(exe)])
+    done = subprocess.run([str(exe)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout
