@@ -63,6 +63,14 @@ static void ref_align(const V<float>& f, const V<float>& t, float r[9]) { trigfr
 static void ref_align(const V<double>& f, const V<double>& t, double r[9]) { trigfree_rotation_align_d(&f.x, &t.x, r); }
 static void ref_quat(const V<float>& u, const V<float>& v, float q[4]) { trigfree_quat_from_to_unit(&u.x, &v.x, q); }
 static void ref_quat(const V<double>& u, const V<double>& v, double q[4]) { trigfree_quat_from_to_unit_d(&u.x, &v.x, q); }
+static void both_quats(const V<float>& u, const V<float>& v, float qu[4], float qg[4]) {
+    trigfree_quat_from_to_unit(&u.x, &v.x, qu);
+    trigfree_quat_from_to(&u.x, &v.x, qg);
+}
+static void both_quats(const V<double>& u, const V<double>& v, double qu[4], double qg[4]) {
+    trigfree_quat_from_to_unit_d(&u.x, &v.x, qu);
+    trigfree_quat_from_to_d(&u.x, &v.x, qg);
+}
 static float ref_angle(const V<float>& a, const V<float>& b) { return trigfree_angle_between(&a.x, &b.x); }
 static double ref_angle(const V<double>& a, const V<double>& b) { return trigfree_angle_between_d(&a.x, &b.x); }
 
@@ -242,6 +250,22 @@ template <class T> static void figures(const char* type, int n, int rounds) {
         }
         std::printf("\"quat_near_antiparallel_rad\": {\"fixed_1e-6\": %.4Lg, \"rewrite\": %.4Lg, \"rewrite_eps\": %.4Lg, \"naive_acos\": %.4Lg},\n",
                     ef, er, er / eps, en);
+    }
+    // NT202 precondition: quat_from_to_unit fed vectors of length 1/4 .. 4 (random directions)
+    {
+        const Pairs<T> p = pairs<T>(n / 4, 0);
+        LD eu = 0, eg = 0;
+        std::uniform_real_distribution<double> len(std::log(0.25), std::log(4.0));
+        for (size_t i = 0; i < p.a.size(); ++i) {
+            const T la = T(std::exp(len(rng))), lb = T(std::exp(len(rng)));
+            const V<T> u{p.a[i].x * la, p.a[i].y * la, p.a[i].z * la}, v{p.b[i].x * lb, p.b[i].y * lb, p.b[i].z * lb};
+            T qu[4], qg[4];
+            both_quats(u, v, qu, qg);
+            eu = std::max(eu, quat_miss(qu, normalize(wide(u)), normalize(wide(v))));
+            eg = std::max(eg, quat_miss(qg, normalize(wide(u)), normalize(wide(v))));
+        }
+        std::printf("\"quat_non_unit_rad\": {\"unit_version\": %.4Lg, \"general_version\": %.4Lg, \"general_eps\": %.4Lg},\n",
+                    eu, eg, eg / eps);
     }
     // NT302 accuracy near 0 and near pi (angles 1e-6 .. 1e-2 from the pole), absolute rad
     for (int kind = 1; kind <= 2; ++kind) {

@@ -76,6 +76,10 @@ def studies(data: dict, points: int, rounds: int) -> list[dict]:
         f"double; quat_from_to_unit: {g(f['quat_near_antiparallel_rad']['rewrite'])} rad = "
         f"{g(f['quat_near_antiparallel_rad']['rewrite_eps'])} eps float, {g(d['quat_near_antiparallel_rad']['rewrite_eps'])} eps double; "
         f"naive acos form: {g(f['quat_near_antiparallel_rad']['naive_acos'])} rad float",
+        f"inputs of length 1/4..4 (random directions): quat_from_to_unit misses by up to "
+        f"{g(f['quat_non_unit_rad']['unit_version'])} rad (it needs unit vectors), quat_from_to "
+        f"(sqrt(|u|^2 |v|^2) + u.v, u x v) by {g(f['quat_non_unit_rad']['general_version'])} rad = "
+        f"{g(f['quat_non_unit_rad']['general_eps'])} eps (float)",
         "quat_from_to_unit has no threshold on 1 + c: for c < 0 it uses (|n|^2/(1 - c), n), n = u x v made orthogonal "
         "to u, the same quaternion without cancellation; only |n|^2 <= 1e-30 (angle within 1e-15 of pi) takes the half turn",
     ]
@@ -94,7 +98,7 @@ def studies(data: dict, points: int, rounds: int) -> list[dict]:
          "lines": nt201, "data": {k: {"float": f[k], "double": d[k]} for k in
                                   ("align_speed", "align_near_parallel_eps", "align_near_antiparallel")}},
         {"rule": "NT202", "title": "quat_from_to_unit (trigfree.h) vs acos + half angles", "command": COMMAND,
-         "lines": nt202, "data": {k: {"float": f[k], "double": d[k]} for k in ("quat_speed", "quat_near_antiparallel_rad")}},
+         "lines": nt202, "data": {k: {"float": f[k], "double": d[k]} for k in ("quat_speed", "quat_near_antiparallel_rad", "quat_non_unit_rad")}},
         {"rule": "NT302", "title": "angle_between (trigfree.h) vs acos of normalized dot", "command": COMMAND,
          "lines": nt302, "data": {k: {"float": f[k], "double": d[k]} for k in
                                   ("angle_speed", "angle_near_0_rad", "angle_near_pi_rad")}},
