@@ -78,7 +78,8 @@ TRIGFREE_FN void trigfree_basis_from_direction(const float n[3], float t[3], flo
      c <  0: R = c I + [v]x + n n^T (1 - c) / |n|^2   (Rodrigues' formula with the axis n / |n|)
    The two are the same matrix (|v|^2 = (1 - c)(1 + c)), the minimal rotation about from x to, so
    R is continuous across c = 0; the second never divides by 1 + c, and stays a proper rotation
-   (det +1, R^T R = I within about 10 eps) up to exactly anti-parallel inputs. There (|n|^2 <=
+   (det +1, R^T R = I: within 10 eps measured, float and double) up to exactly anti-parallel
+   inputs. There (|n|^2 <=
    1e-30, where n is rounding noise) R is the half turn 2 p p^T - I about a unit p orthogonal to
    from. One division, selected without a branch: a branch on the sign of c mispredicts half the
    time on random directions. */
@@ -115,8 +116,9 @@ TRIGFREE_FN void trigfree_rotation_align(const float from[3], const float to[3],
 }
 
 /* Shared by both quaternion functions: m = |u||v| (1 for unit inputs), s = u x v, c = u . v.
-   c >= 0: q = (m + c, s), normalized.
-   c <  0: q = (|n|^2 / (m - c), n), normalized, n = s made orthogonal to u. The same quaternion
+   n = s made orthogonal to u (n = s in exact arithmetic; s's rounding error is not orthogonal).
+   c >= 0: q = (m + c, n), normalized.
+   c <  0: q = (|n|^2 / (m - c), n), normalized. The same quaternion
    (|s|^2 = (m - c)(m + c)) without the cancellation in m + c: the half turn about n composed
    with the direct quaternion of -u onto v. Exactly anti-parallel (|n|^2 <= 1e-30 m^2, i.e. an
    angle within 1e-15 of pi, where n is rounding noise): the half turn (0, p) about a unit p
@@ -271,7 +273,8 @@ TRIGFREE_FN void trigfree_basis_from_direction_d(const double n[3], double t[3],
      c <  0: R = c I + [v]x + n n^T (1 - c) / |n|^2   (Rodrigues' formula with the axis n / |n|)
    The two are the same matrix (|v|^2 = (1 - c)(1 + c)), the minimal rotation about from x to, so
    R is continuous across c = 0; the second never divides by 1 + c, and stays a proper rotation
-   (det +1, R^T R = I within about 10 eps) up to exactly anti-parallel inputs. There (|n|^2 <=
+   (det +1, R^T R = I: within 10 eps measured, float and double) up to exactly anti-parallel
+   inputs. There (|n|^2 <=
    1e-30, where n is rounding noise) R is the half turn 2 p p^T - I about a unit p orthogonal to
    from. One division, selected without a branch: a branch on the sign of c mispredicts half the
    time on random directions. */
@@ -308,8 +311,9 @@ TRIGFREE_FN void trigfree_rotation_align_d(const double from[3], const double to
 }
 
 /* Shared by both quaternion functions: m = |u||v| (1 for unit inputs), s = u x v, c = u . v.
-   c >= 0: q = (m + c, s), normalized.
-   c <  0: q = (|n|^2 / (m - c), n), normalized, n = s made orthogonal to u. The same quaternion
+   n = s made orthogonal to u (n = s in exact arithmetic; s's rounding error is not orthogonal).
+   c >= 0: q = (m + c, n), normalized.
+   c <  0: q = (|n|^2 / (m - c), n), normalized. The same quaternion
    (|s|^2 = (m - c)(m + c)) without the cancellation in m + c: the half turn about n composed
    with the direct quaternion of -u onto v. Exactly anti-parallel (|n|^2 <= 1e-30 m^2, i.e. an
    angle within 1e-15 of pi, where n is rounding noise): the half turn (0, p) about a unit p
