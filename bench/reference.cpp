@@ -45,9 +45,9 @@ template <class T> static void naive_quat(const V<T>& u, const V<T>& v, T q[4]) 
     const T s = std::sin(ang / 2);
     q[0] = std::cos(ang / 2); q[1] = s * ax.x; q[2] = s * ax.y; q[3] = s * ax.z;
 }
-template <class T> static void fixed_threshold_quat(const V<T>& u, const V<T>& v, T q[4]) {
+template <class T> static void threshold_quat(const V<T>& u, const V<T>& v, T q[4], T threshold) {
     const T c = dot(u, v);
-    if (T(1) + c < T(1e-6)) {  // the common fallback: a half turn about some axis orthogonal to u
+    if (T(1) + c < threshold) {  // the common fallback: a half turn about some axis orthogonal to u
         const V<T> p = std::fabs(u.x) > std::fabs(u.z) ? normalize(V<T>{-u.y, u.x, 0}) : normalize(V<T>{0, -u.z, u.y});
         q[0] = 0; q[1] = p.x; q[2] = p.y; q[3] = p.z;
         return;
@@ -200,19 +200,22 @@ template <class T> static void figures(const char* type, int n, int rounds) {
     // NT201 error near parallel (angles 1e-6 .. 1e-2): max entry error against the minimal rotation
     {
         const Pairs<T> p = pairs<T>(n / 4, 1, 1e-6L, 1e-2L);
-        LD en = 0, er = 0;
+        LD en = 0, er = 0, ed = 0;
         for (size_t i = 0; i < p.a.size(); ++i) {
-            T rn[9], rr[9];
+            T rn[9], rr[9], rd[9];
             LD rt[9];
             naive_align(p.a[i], p.b[i], rn);
             ref_align(p.a[i], p.b[i], rr);
+            direct_align(p.a[i], p.b[i], rd);
             true_align(p.wa[i], p.wb[i], rt);
             for (int k = 0; k < 9; ++k) {
                 en = std::max(en, std::fabs(rn[k] - rt[k]));
                 er = std::max(er, std::fabs(rr[k] - rt[k]));
+                ed = std::max(ed, std::fabs(rd[k] - rt[k]));
             }
         }
-        std::printf("\"align_near_parallel_eps\": {\"naive\": %.4Lg, \"rewrite\": %.4Lg},\n", en / eps, er / eps);
+        std::printf("\"align_near_parallel_eps\": {\"naive\": %.4Lg, \"rewrite\": %.4Lg, \"direct\": %.4Lg},\n",
+                    en / eps, er / eps, ed / eps);
     }
     // NT201 near anti-parallel (pi - angle in 1e-8 .. 1e-1, and exactly anti-parallel):
     // orthogonality and det of the direct formula vs the reference
@@ -238,18 +241,20 @@ template <class T> static void figures(const char* type, int n, int rounds) {
     // NT202 near anti-parallel (pi - angle in 1e-5 .. 1e-2): how far q*u lands from v (rad)
     {
         const Pairs<T> p = pairs<T>(n / 4, 2, 1e-5L, 1e-2L);
-        LD ef = 0, er = 0, en = 0;
+        LD ef = 0, er = 0, en = 0, ee = 0;
         for (size_t i = 0; i < p.a.size(); ++i) {
-            T qf[4], qr[4], qn[4];
-            fixed_threshold_quat(p.a[i], p.b[i], qf);
+            T qf[4], qr[4], qn[4], qe[4];
+            threshold_quat(p.a[i], p.b[i], qf, T(1e-6));
+            threshold_quat(p.a[i], p.b[i], qe, std::numeric_limits<T>::epsilon());
+            ee = std::max(ee, quat_miss(qe, p.wa[i], p.wb[i]));
             ref_quat(p.a[i], p.b[i], qr);
             naive_quat(p.a[i], p.b[i], qn);
             ef = std::max(ef, quat_miss(qf, p.wa[i], p.wb[i]));
             er = std::max(er, quat_miss(qr, p.wa[i], p.wb[i]));
             en = std::max(en, quat_miss(qn, p.wa[i], p.wb[i]));
         }
-        std::printf("\"quat_near_antiparallel_rad\": {\"fixed_1e-6\": %.4Lg, \"rewrite\": %.4Lg, \"rewrite_eps\": %.4Lg, \"naive_acos\": %.4Lg},\n",
-                    ef, er, er / eps, en);
+        std::printf("\"quat_near_antiparallel_rad\": {\"fixed_1e-6\": %.4Lg, \"threshold_eps\": %.4Lg, \"rewrite\": %.4Lg, "
+                    "\"rewrite_eps\": %.4Lg, \"naive_acos\": %.4Lg},\n", ef, ee, er, er / eps, en);
     }
     // NT202 precondition: quat_from_to_unit fed vectors of length 1/4 .. 4 (random directions)
     {

@@ -56,8 +56,8 @@ def studies(data: dict, points: int, rounds: int) -> list[dict]:
         f"{g(f['align_speed']['ratio_direct'])}x float, {g(d['align_speed']['ratio_direct'])}x double "
         "(the catalog's 5.6x is close to this form's ratio); staying a rotation near anti-parallel costs the difference",
         f"error near parallel (angle 1e-6..1e-2, max entry error vs the exact rotation): naive "
-        f"{g(f['align_near_parallel_eps']['naive'])} eps, rotation_align {g(f['align_near_parallel_eps']['rewrite'])} eps "
-        f"(float); double: {g(d['align_near_parallel_eps']['naive'])} vs {g(d['align_near_parallel_eps']['rewrite'])} eps",
+        f"{g(f['align_near_parallel_eps']['naive'])} eps, rotation_align {g(f['align_near_parallel_eps']['rewrite'])} eps, "
+        f"the bare direct formula {g(f['align_near_parallel_eps']['direct'])} eps (float); double: {g(d['align_near_parallel_eps']['naive'])} vs {g(d['align_near_parallel_eps']['rewrite'])} eps",
     ]
     for name, t in (("float", f), ("double", d)):
         a = t["align_near_antiparallel"]
@@ -73,7 +73,10 @@ def studies(data: dict, points: int, rounds: int) -> list[dict]:
         f"{g(f['quat_speed']['ratio_direct'])}x float",
         f"near anti-parallel (pi - angle in 1e-5..1e-2), how far q rotates u from v: fallback at a fixed 1 + c < 1e-6: "
         f"{g(f['quat_near_antiparallel_rad']['fixed_1e-6'])} rad float, {g(d['quat_near_antiparallel_rad']['fixed_1e-6'])} rad "
-        f"double; quat_from_to_unit: {g(f['quat_near_antiparallel_rad']['rewrite'])} rad = "
+        f"double; the same direct formula with its fallback at 1 + c < eps: "
+        f"{g(f['quat_near_antiparallel_rad']['threshold_eps'])} rad float (below it the half turn is up to "
+        f"sqrt(2 eps) = 4.9e-4 rad off, above it 1 + c has lost its digits: no threshold alone is accurate); "
+        f"quat_from_to_unit: {g(f['quat_near_antiparallel_rad']['rewrite'])} rad = "
         f"{g(f['quat_near_antiparallel_rad']['rewrite_eps'])} eps float, {g(d['quat_near_antiparallel_rad']['rewrite_eps'])} eps double; "
         f"naive acos form: {g(f['quat_near_antiparallel_rad']['naive_acos'])} rad float",
         f"inputs of length 1/4..4 (random directions): quat_from_to_unit misses by up to "
