@@ -323,3 +323,16 @@ def test_documented_edge_cases(tmp_path: Path) -> None:
     _compile([gcc, "-std=gnu99", "-Wall", "-Werror", "-O2", f"-I{LIBRARY}", str(PROGRAMS / "edges.c"), "-lm", "-o", str(exe)])
     done = subprocess.run([str(exe)], capture_output=True, text=True)
     assert done.returncode == 0, done.stdout
+
+
+@pytest.mark.parametrize("language", ["c", "c++"])
+def test_header_is_clean_under_strict_warnings(language: str, tmp_path: Path) -> None:
+    """Users build with more than -Wall: the header must not be what breaks their -Werror."""
+    compiler = require_tool("gcc" if language == "c" else "g++")
+    source = tmp_path / ("t.c" if language == "c" else "t.cpp")
+    prefix = "" if language == "c" else "#include <glm/glm.hpp>\n#include <Eigen/Core>\n"
+    source.write_text(prefix + '#include "trigfree.h"\nint main(void) { return 0; }\n')
+    standard = "-std=c99" if language == "c" else "-std=c++17"
+    _compile([compiler, standard, "-Wall", "-Wextra", "-pedantic", "-Wshadow", "-Wconversion", "-Wdouble-promotion",
+              "-Wfloat-equal", "-Werror", f"-I{LIBRARY}", "-I/usr/include/eigen3", "-c", str(source),
+              "-o", str(tmp_path / "t.o")])

@@ -140,7 +140,7 @@ TRIGFREE_FN void trigfree_detail_quat(const float u[3], const float v[3], float 
     q[1] = nx;
     q[2] = ny;
     q[3] = nz;
-    if (!(nn > 1e-30f * mm) && up == 0.0f) {
+    if (!(nn > 1e-30f * mm) && up < 0.5f) {
         const float r = 1.0f / sqrtf(uu);
         const float unit[3] = {u[0] * r, u[1] * r, u[2] * r};
         q[0] = 0.0f;
@@ -231,7 +231,7 @@ TRIGFREE_FN void trigfree_snap8(float v[2])
 {
     const float gx = roundf(v[0] * 1.3065629648763766f);
     const float gy = roundf(v[1] * 1.3065629648763766f);
-    const float scale = (gx != 0.0f && gy != 0.0f) ? 0.70710678118654752f : 1.0f;
+    const float scale = (fabsf(gx) > 0.0f && fabsf(gy) > 0.0f) ? 0.70710678118654752f : 1.0f; /* both non-zero */
     v[0] = gx * scale;
     v[1] = gy * scale;
 }
@@ -335,7 +335,7 @@ TRIGFREE_FN void trigfree_detail_quat_d(const double u[3], const double v[3], do
     q[1] = nx;
     q[2] = ny;
     q[3] = nz;
-    if (!(nn > 1e-30 * mm) && up == 0.0) {
+    if (!(nn > 1e-30 * mm) && up < 0.5) {
         const double r = 1.0 / sqrt(uu);
         const double unit[3] = {u[0] * r, u[1] * r, u[2] * r};
         q[0] = 0.0;
@@ -426,7 +426,7 @@ TRIGFREE_FN void trigfree_snap8_d(double v[2])
 {
     const double gx = round(v[0] * 1.3065629648763766);
     const double gy = round(v[1] * 1.3065629648763766);
-    const double scale = (gx != 0.0 && gy != 0.0) ? 0.70710678118654752 : 1.0;
+    const double scale = (fabs(gx) > 0.0 && fabs(gy) > 0.0) ? 0.70710678118654752 : 1.0; /* both non-zero */
     v[0] = gx * scale;
     v[1] = gy * scale;
 }
