@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from notrig.linter.rule import Rule
 
+from .angles import AngleBetweenAcos, AngleThreshold, AtanOfRatio
+from .rotations2d import EulerFromDirection, RotationFromAtan2
 from .round_trips import TrigInverseCofunction, TrigInverseIdentity, TrigMultipleOfInverse, TrigOfAtan2
 from .suppressions import UnusedSuppression
 
@@ -12,6 +14,11 @@ RULES: tuple[Rule, ...] = (
     TrigInverseCofunction(),
     TrigOfAtan2(),
     TrigMultipleOfInverse(),
+    RotationFromAtan2(),
+    EulerFromDirection(),
+    AngleThreshold(),
+    AngleBetweenAcos(),
+    AtanOfRatio(),
     UnusedSuppression(),
 )
 

@@ -1,0 +1,660 @@
+"""NT3: angles compared and angles measured (NT301 angle-threshold, NT302 angle-between-acos,
+NT303 atan-of-ratio), and the constant folding they share with NT203.
+
+Constants are folded exactly: cos(T) is computed from the binary value of T to 60 digits
+(decimal arithmetic, no libm), then rounded to the operand's precision toward the side that
+keeps `x > C` equal to `acos(x) < T` for every x of that precision (bench/angles.py checks
+it exhaustively over float32 against the C library's acosf).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import struct
+from dataclasses import dataclass
+from decimal import Decimal, localcontext
+from typing import Iterator
+
+from tree_sitter import Node
+
+from notrig.linter.fixes import Applicability
+from notrig.linter.patterns import Match
+from notrig.linter.rule import FileContext, Finding, Rule
+from notrig.linter.syntax import (
+    BINARY_PRECEDENCE, PREC_ASSIGN, binary_operator, callee, nodes_of_types, number_value,
+    precedence, required_precedence, spell, strip_parens, text,
+)
+from notrig.linter.dataflow import Variable
+from notrig.linter.languages import Spelling
+
+SAFE, UNSAFE, DISPLAY = Applicability.SAFE, Applicability.UNSAFE, Applicability.DISPLAY_ONLY
+
+# --- exact constants ------------------------------------------------------------------------
+
+_DIGITS = 60
+# π to 60 digits: the bound of acos's range, and the unit of radians()/degrees().
+PI = Decimal("3.14159265358979323846264338327950288419716939937510582097494")
+# Names of π and its fractions that code uses without declaring (macros, library calls).
+_PI_NAMES: dict[str, float] = {
+    "M_PI": math.pi, "M_PI_2": math.pi / 2, "M_PI_4": math.pi / 4, "M_2PI": 2 * math.pi,
+    "M_PIf": math.pi, "M_PI_2f": math.pi / 2, "M_PI_4f": math.pi / 4,
+    "CUDART_PI_F": math.pi, "XM_PI": math.pi, "XM_PIDIV2": math.pi / 2, "XM_PIDIV4": math.pi / 4,
+}
+_PI_CALLS = {"glm::pi": 1.0, "glm::half_pi": 0.5, "glm::quarter_pi": 0.25, "glm::two_pi": 2.0,
+             "std::numbers::pi": 1.0}
+
+
+def f32(value: float) -> float:
+    """`value` rounded to the nearest float32 (as a Python float, exactly)."""
+    try:
+        return struct.unpack("<f", struct.pack("<f", value))[0]
+    except OverflowError:
+        return math.copysign(math.inf, value)
+
+
+def _f32_step(value: float, toward: float) -> float:
+    """The float32 next to float32 `value` in the direction of `toward`."""
+    if value == toward:
+        return value
+    bits = struct.unpack("<i", struct.pack("<f", value))[0]
+    if value == 0.0:
+        return math.copysign(struct.unpack("<f", struct.pack("<i", 1))[0], toward - value)
+    up = (toward > value) == (value > 0)
+    return struct.unpack("<f", struct.pack("<i", bits + (1 if up else -1)))[0]
+
+
+def exact_cos(t: float) -> Decimal:
+    """cos of the binary value `t`, to 60 digits (Taylor series after reduction to [0, π/2])."""
+    return _cos_decimal(Decimal(t))  # exact: every float is a finite binary fraction
+
+
+def exact_sin(t: float) -> Decimal:
+    """sin of the binary value `t`, to 60 digits: cos(t - π/2)."""
+    with localcontext() as ctx:
+        ctx.prec = _DIGITS + 10
+        return _cos_decimal(Decimal(t) - PI / 2)
+
+
+def _cos_decimal(x: Decimal) -> Decimal:
+    with localcontext() as ctx:
+        ctx.prec = _DIGITS + 10
+        two_pi = 2 * PI
+        x = abs(x) % two_pi
+        sign = 1
+        if x > PI:
+            x = two_pi - x
+        if x > PI / 2:
+            x, sign = PI - x, -1
+        total, term, k = Decimal(1), Decimal(1), 0
+        while abs(term) > Decimal(10) ** -(_DIGITS + 5):
+            k += 2
+            term = -term * x * x / (k * (k - 1))
+            total += term
+        return +(sign * total)
+
+
+def rounded(value: Decimal, precision: str, direction: str = "nearest") -> float:
+    """`value` in float32 or float64, rounded to nearest, "down" or "up"."""
+    near = float(value)
+    if precision == "float":
+        near = f32(near)
+        step = _f32_step
+    else:
+        step = math.nextafter
+    if direction == "down" and Decimal(near) > value:
+        near = step(near, -math.inf)
+    elif direction == "up" and Decimal(near) < value:
+        near = step(near, math.inf)
+    return near
+
+
+def literal(value: float, precision: str, ctx: FileContext) -> str:
+    """The shortest literal that reads back as exactly `value` in the code's precision:
+    `0.99500418f` in C float code, `0.99500418` in GLSL, `0.99500416527802582` for double."""
+    if precision == "float":
+        for digits in range(6, 10):
+            s = f"{value:.{digits}g}"
+            if f32(float(s)) == value:
+                break
+    else:
+        s = repr(value)
+    if "e" not in s and "." not in s and "inf" not in s:
+        s += ".0"
+    if precision == "float" and ctx.dialect.c_suffixes:
+        return s + "f"
+    if precision == "double" and ctx.dialect.name == "glsl":
+        return s + "lf"
+    return s
+
+
+# --- constant expressions -----------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Constant:
+    value: float  # as the code computes it, in double
+    float32: bool  # every literal in it is float (a `f` suffix, or a shader without `lf`)
+
+
+def constant_of(ctx: FileContext, node: Node) -> Constant | None:
+    """The value of a constant expression: numbers, + - * /, π's names, radians()/degrees(),
+    const locals and globals; None when the expression is not constant."""
+    node = ctx.matcher.resolved(node)
+    value = number_value(node)
+    if value is not None:
+        raw = text(node).lower()
+        is_float = (raw.endswith("f") and not raw.startswith("0x")) or raw.endswith("h") or \
+            (not ctx.dialect.c_suffixes and not raw.endswith("lf"))
+        return Constant(f32(value) if is_float else value, is_float)
+    if node.type == "identifier" and text(node) in _PI_NAMES:
+        name = text(node)
+        return Constant(f32(_PI_NAMES[name]) if name.endswith("f") else _PI_NAMES[name], name.endswith("f"))
+    if node.type == "unary_expression" and binary_operator(node) in ("-", "+"):
+        inner = node.child_by_field_name("argument")
+        c = constant_of(ctx, inner) if inner is not None else None
+        return None if c is None else Constant(-c.value if binary_operator(node) == "-" else c.value, c.float32)
+    if node.type == "binary_expression" and binary_operator(node) in ("+", "-", "*", "/"):
+        left = node.child_by_field_name("left")
+        right = node.child_by_field_name("right")
+        a = constant_of(ctx, left) if left is not None else None
+        b = constant_of(ctx, right) if right is not None else None
+        if a is None or b is None:
+            return None
+        op = binary_operator(node)
+        if op == "/" and b.value == 0:
+            return None
+        v = {"+": a.value + b.value, "-": a.value - b.value, "*": a.value * b.value}.get(op, a.value / b.value if b.value else 0.0)
+        both = a.float32 and b.float32
+        return Constant(f32(v) if both else v, both)
+    if node.type == "call_expression":
+        info = ctx.matcher.callee(node)
+        fn = node.child_by_field_name("function")
+        raw = re.sub(r"<.*>$", "", "".join(text(fn).split())) if fn is not None else ""
+        if raw in _PI_CALLS and not info.args:
+            is_float = "<float>" in text(fn).replace(" ", "")
+            v = math.pi * _PI_CALLS[raw]
+            return Constant(f32(v) if is_float else v, is_float)
+        if info.name in ("radians", "degrees") and len(info.args) == 1:
+            c = constant_of(ctx, info.args[0])
+            if c is None:
+                return None
+            v = c.value * math.pi / 180 if info.name == "radians" else c.value * 180 / math.pi
+            return Constant(f32(v) if c.float32 else v, c.float32)
+    return None
+
+
+# --- operands ---------------------------------------------------------------------------------
+
+_CLAMPS = ("clamp($y, -1, 1)", "saturate($y)", "min(max($y, -1), 1)", "max(min($y, 1), -1)")
+_UNIT_DOTS = ("dot(normalize($a), normalize($b))", "dot($a, $b) / (length($a) * length($b))")
+
+
+def is_clamped(ctx: FileContext, x: Node) -> bool:
+    return any(ctx.match(p, x) is not None for p in _CLAMPS)
+
+
+def is_unit_dot(ctx: FileContext, x: Node) -> bool:
+    """A cosine by construction: the dot of normalized vectors, or the dot over the lengths.
+    Rounding can push it a hair past 1, where acos is NaN."""
+    return any(ctx.match(p, x) is not None for p in _UNIT_DOTS)
+
+
+def precision_of(ctx: FileContext, spelling: Spelling, operand: Node) -> str:
+    """"float", "double" or "long double": the type the call computes in.
+
+    C's plain `acos` is the double function even in C++ (g++ calls acos for a float
+    argument), `acosf` is float; `std::`/`glm::` overloads and shader built-ins follow the
+    operand's declared type."""
+    if spelling.suffix == "f" or spelling.fast:
+        return "float"
+    if spelling.suffix == "l":
+        return "long double"
+    if ctx.is_double(operand):
+        return "double"
+    if not ctx.dialect.c_suffixes:  # shaders: float unless declared double
+        return "float"
+    if spelling.prefix in ("std::", "glm::", "metal::", "sycl::"):
+        return "float" if _reads_float(ctx, operand) else "double"
+    return "double"
+
+
+def _reads_float(ctx: FileContext, node: Node) -> bool:
+    from notrig.linter.syntax import iter_descendants
+
+    for sub in iter_descendants(node):
+        if sub.type == "identifier":
+            var = ctx.facts.variable_of(sub)
+            if var is not None and re.search(r"\bfloat|\bvec\d|glm::vec|Vector\df|Matrix\df|\bhalf", var.type_text):
+                return True
+    return False
+
+
+def wrap(code: str, prec: int, need: int) -> str:
+    return f"({code})" if prec < need else code
+
+
+def spelled(name: str, like: Spelling, ctx: FileContext) -> str:
+    out = spell(name, like, ctx.dialect)
+    return out if out is not None else name
+
+
+# --- NT301 ------------------------------------------------------------------------------------
+
+_COMPARISONS = frozenset({"<", "<=", ">", ">="})
+_MIRROR = {"<": ">", ">": "<", "<=": ">=", ">=": "<="}
+# acos(x) OP T  <=>  x REVERSED cos(T): acos is decreasing on [-1, 1].
+_REVERSED = {"<": ">", "<=": ">=", ">": "<", ">=": "<="}
+# For the reversed operator, the rounding of cos(T) that keeps the float test equal to the
+# real one: x > c  <=>  x > round_down(c); x >= c  <=>  x >= round_up(c).
+_ROUNDING = {">": "down", "<=": "down", "<": "up", ">=": "up"}
+_PI_F32_UP = 3.1415927410125732  # float32(π), just above π: acosf(-1) returns it
+_ANGLE_FORMS = ("acos($x)", "degrees(acos($x))")
+
+
+def comparisons(ctx: FileContext) -> Iterator[Node]:
+    for node in sorted(nodes_of_types(ctx.tree.language, ctx.root, frozenset({"binary_expression"})),
+                       key=lambda n: n.start_byte):
+        if binary_operator(node) in _COMPARISONS:
+            yield node
+
+
+@dataclass
+class Threshold:
+    """`acos(x) OP T` with the acos normalized to the left."""
+
+    node: Node  # the comparison
+    match: Match  # the acos side
+    op: str
+    limit: Node  # T as written
+    in_degrees: bool
+
+
+def _threshold(ctx: FileContext, node: Node) -> Threshold | None:
+    left, right = node.child_by_field_name("left"), node.child_by_field_name("right")
+    if left is None or right is None:
+        return None
+    for side, other, op in ((left, right, binary_operator(node)), (right, left, _MIRROR[binary_operator(node)])):
+        for form in _ANGLE_FORMS:
+            m = ctx.match(form, side)
+            if m is not None and ctx.match("acos($z)", other) is None and not _mentions_acos(ctx, other):
+                return Threshold(node, m, op, other, form.startswith("degrees"))
+    return None
+
+
+def _mentions_acos(ctx: FileContext, node: Node) -> bool:
+    node = ctx.matcher.resolved(node)
+    from notrig.linter.syntax import iter_descendants
+
+    return any(sub.type == "call_expression" and ctx.matcher.callee(sub).name == "acos" for sub in iter_descendants(node))
+
+
+def _outside_parens(node: Node) -> tuple[Node, Node | None]:
+    parent = node.parent
+    while parent is not None and parent.type == "parenthesized_expression":
+        node, parent = parent, parent.parent
+    return node, parent
+
+
+def angle_compared_only(m: Match) -> bool:
+    """Whether every read of each local the match went through is a side of a comparison
+    (each of which is then its own finding): otherwise the angle is needed as an angle."""
+    chain = [(s.value.start_byte, s.value.end_byte) for s in m.through]
+    for seen in m.through:
+        for read in seen.variable.reads:
+            if any(a <= read.start_byte < b for a, b in chain):
+                continue
+            node, parent = _outside_parens(read)
+            if parent is not None and parent.type == "call_expression":
+                continue
+            if parent is None or parent.type != "binary_expression" or binary_operator(parent) not in _COMPARISONS:
+                return False
+    return True
+
+
+class AngleThreshold(Rule):
+    """## What it does
+    Finds an angle from `acos` compared with a threshold: `acos(d) < T` with any comparison,
+    the acos on either side, `degrees(acos(d)) > 30.0`, `acos(d) < radians(30.0)`, also
+    through a local (`float a = acos(d); if (a < 0.1) ...`).
+
+    ## Why is this bad?
+    acos is decreasing on [-1, 1], so `acos(d) < T` is `d > cos(T)`: the cosine of a constant
+    folds at compile time and the test becomes one comparison (about 14× faster at g++ -O2,
+    bench/angles.py). The acos form is also wrong at the edge: the dot of two normalized
+    float vectors that are nearly parallel rounds above 1 often (15.5% of such pairs in the
+    catalog's measure), acos is NaN there, and the test silently says "not within T".
+
+    ## Example
+    ```glsl
+    if (acos(dot(normalize(a), normalize(b))) < radians(5.0)) { ... }
+    ```
+
+    ## Use instead
+    ```glsl
+    if (dot(normalize(a), normalize(b)) > 0.99619472) { ... }
+    ```
+    The constant is cos(T) computed from T's exact value and rounded, in the operand's
+    precision, toward the side that keeps `d > C` equal to `acos(d) < T` for every d (checked
+    exhaustively over float32 against the C library's acosf by bench/angles.py).
+
+    ## Fix safety
+    Safe when T is a constant in [0, π] and the operand is clamped to [-1, 1] or is a dot of
+    normalized vectors (or a dot over the product of the lengths): then the two tests differ
+    only where the original was NaN, an improvement. Unsafe otherwise: for |d| > 1 the original
+    says false and the rewrite may say true; with a threshold that is not constant the rewrite
+    `d > cos(T)` also differs for T outside [0, π]. A constant T outside [0, π] makes the
+    comparison constant: reported, with a display-only note. Long double code is unsafe: the
+    constant is folded to double only.
+    """
+
+    code = "NT301"
+    name = "angle-threshold"
+    summary = "`acos(d) < T` → `d > cos(T)` (comparison reversed, constant folded toward the safe side)"
+    needs = (b"acos",)
+
+    def check(self, ctx: FileContext) -> Iterator[Finding]:
+        for node in comparisons(ctx):
+            found = _threshold(ctx, node)
+            if found is None or (found.match.through and not angle_compared_only(found.match)):
+                continue
+            finding = self._finding(ctx, found)
+            if finding is not None:
+                yield finding
+
+    def _finding(self, ctx: FileContext, t: Threshold) -> Finding | None:
+        m = t.match
+        x = m.bindings["x"]
+        acos_call = next(n for n, info in m.calls if info.name == "acos")
+        spelling = ctx.matcher.callee(acos_call).spelling
+        precision = precision_of(ctx, spelling, x)
+        constant = constant_of(ctx, t.limit)
+        op = _REVERSED[t.op]
+        x_code = wrap(text(x), precedence(x), BINARY_PRECEDENCE[op] + 1)
+        code = " ".join(text(t.node).split())
+        if constant is not None:
+            angle = constant.value * math.pi / 180 if t.in_degrees else constant.value
+            if t.in_degrees and constant.float32:
+                angle = f32(angle)
+            if not 0.0 <= angle <= _PI_F32_UP:
+                always = (t.op in ("<", "<=")) == (angle > 0)
+                message = (f"Angle threshold outside [0, π]: acos lies in [0, π], so `{code}` is always "
+                           f"{'true' if always else 'false'} (NaN aside)")
+                fix = ctx.display_only(f"Replace with `{'true' if always else 'false'}`",
+                                       "a constant comparison is most likely a unit mix-up (degrees for radians): the intent cannot be known")
+                return ctx.finding(self, t.node, message, fix)
+            folded_in = "double" if precision == "long double" else precision
+            value = rounded(exact_cos(angle), folded_in, _ROUNDING[op])
+            bound = literal(value, folded_in, ctx)
+        else:
+            limit = text(t.limit)
+            if t.in_degrees:
+                limit = f"{spelled('radians', spelling, ctx)}({limit})"
+            bound = f"{spelled('cos', spelling, ctx)}({limit})"
+        content = f"{x_code} {op} {bound}"
+        if BINARY_PRECEDENCE[op] < required_precedence(t.node):
+            content = f"({content})"
+        level, reason = self._level(ctx, x, constant, precision)
+        whole = Match(t.node, dict(m.bindings), list(m.through), list(m.calls))
+        fix = ctx.replacement(whole, content, level, f"Replace with `{content}`", reason)
+        folded = " (cos(T) folded, rounded toward the safe side)" if constant is not None else ""
+        message = (f"Angle threshold: `{code}` takes acos only to compare the angle; compare the cosine"
+                   f" instead{folded}: `{content}`")
+        return ctx.finding(self, t.node, message, fix)
+
+    def _level(self, ctx: FileContext, x: Node, constant: Constant | None, precision: str) -> tuple[Applicability, str]:
+        if constant is None:
+            return UNSAFE, "the threshold is not a constant: for T outside [0, π] `d > cos(T)` differs from `acos(d) < T`"
+        if precision == "long double":
+            return UNSAFE, "cos(T) is folded to double, not to long double: long doubles within 1e-16 of cos(T) may be tested differently"
+        if is_clamped(ctx, x) or is_unit_dot(ctx, x):
+            return SAFE, ("acos is decreasing, and cos(T) is rounded so that both tests agree on every value in "
+                          "[-1, 1]; where the dot rounded past ±1 the original was NaN (always false)")
+        return UNSAFE, "for |d| > 1 acos(d) is NaN and the original says false; the rewrite may say true"
+
+
+# --- NT302 ------------------------------------------------------------------------------------
+
+_BETWEEN = (
+    ("acos(dot($a, $b) / (length($a) * length($b)))", "ratio"),
+    ("acos(dot(normalize($a), normalize($b)))", "normalized"),
+    ("acos(clamp(dot($a, $b) / (length($a) * length($b)), -1, 1))", "ratio"),
+    ("acos(clamp(dot(normalize($a), normalize($b)), -1, 1))", "normalized"),
+    ("acos(min(max(dot($a, $b) / (length($a) * length($b)), -1), 1))", "ratio"),
+    ("acos(min(max(dot(normalize($a), normalize($b)), -1), 1))", "normalized"),
+    ("acos(max(min(dot($a, $b) / (length($a) * length($b)), 1), -1))", "ratio"),
+    ("acos(max(min(dot(normalize($a), normalize($b)), 1), -1))", "normalized"),
+)
+_VEC2 = re.compile(r"\b(?:[bdiu]?vec2|float2|double2|half2|glm::[a-z]*vec2|Vector2[fd]?|Eigen::Vector2[fd])\b")
+_VEC3 = re.compile(r"\b(?:[bdiu]?vec3|float3|double3|half3|glm::[a-z]*vec3|Vector3[fd]?|Eigen::Vector3[fd])\b")
+_BUILDER_NAME = re.compile(r"(?i)angle|axis|rotat|slerp")
+_FORWARD = frozenset({"sin", "cos", "tan"})
+_RANGE = ("the cross product squares |a||b|: in float32 it overflows for |a||b| > 1.8e19 and "
+          "loses precision below 1e-19 (float64: outside 1e-154..1e154), where the original is finite")
+_RANGE_NORMALIZED = ("the rewrite works on the normalized vectors the original already computes, so its "
+                     "magnitudes stay near 1 and it is at least as accurate everywhere (measured)")
+
+
+def _vector_kind(ctx: FileContext, node: Node) -> int:
+    """2 or 3 when the declared type of the vector says so, else 0."""
+    node = strip_parens(node)
+    if node.type != "identifier":
+        return 0
+    var = ctx.facts.variable_of(node)
+    if var is None:
+        return 0
+    if _VEC2.search(var.type_text):
+        return 2
+    if _VEC3.search(var.type_text):
+        return 3
+    return 0
+
+
+def declared_variable(ctx: FileContext, ident: Node | None) -> "Variable | None":
+    """The variable a declarator's own identifier declares (resolve() skips it on purpose)."""
+    if ident is None or ident.type != "identifier":
+        return None
+    facts = ctx.facts.facts_for(ident)
+    if facts is None:
+        return None
+    return next((v for v in facts.variables if v.node.id == ident.id), None)
+
+
+def _consumer(node: Node) -> Node | None:
+    _, parent = _outside_parens(node)
+    return parent
+
+
+def _angle_goes_elsewhere(ctx: FileContext, node: Node) -> bool:
+    """The angle feeds another rule's smell: a comparison (NT301), sin/cos/tan of it (NT1),
+    an axis-angle builder or slerp (NT201/NT202), directly or through a local."""
+    targets = [node]
+    parent = _consumer(node)
+    if parent is not None and parent.type == "init_declarator":
+        var = declared_variable(ctx, parent.child_by_field_name("declarator"))
+        if var is not None and var.reads:
+            targets = list(var.reads)
+    for target in targets:
+        parent = _consumer(target)
+        if parent is None:
+            return False
+        if parent.type == "binary_expression" and binary_operator(parent) in _COMPARISONS:
+            continue
+        if parent.type == "argument_list" and parent.parent is not None:
+            info = callee(parent.parent, ctx.dialect)
+            if info.name in _FORWARD or (info.name is None and _BUILDER_NAME.search(info.raw)):
+                continue
+        return False
+    return True
+
+
+class AngleBetweenAcos(Rule):
+    """## What it does
+    Finds the angle between two vectors computed with acos:
+    `acos(dot(a, b) / (length(a) * length(b)))`, `acos(dot(normalize(a), normalize(b)))`,
+    clamped or not, Eigen's `acos(a.dot(b) / (a.norm() * b.norm()))`, where the angle is used
+    as an angle (returned, stored, printed).
+
+    ## Why is this bad?
+    acos is ill-conditioned at ±1: near 0 and π its derivative is infinite, so the rounding of
+    the dot alone costs about sqrt(2·eps) of angle — 6.9e-4 rad in float32 (catalog; measured
+    by bench/angles.py) for vectors that are nearly parallel, and NaN when the dot rounds past
+    1 (hence the clamps). `atan2(|a×b|, a·b)` is accurate at every angle (5e-8 rad near 0 in
+    float32), needs no normalize and no clamp. It is an accuracy rule: it runs at about 0.76×
+    the speed of the acos form.
+
+    ## Example
+    ```cpp
+    float angle = std::acos(glm::dot(a, b) / (glm::length(a) * glm::length(b)));
+    ```
+
+    ## Use instead
+    ```cpp
+    float angle = std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
+    ```
+    GLSL spells it `atan(length(cross(a, b)), dot(a, b))`; Eigen `std::atan2(a.cross(b).norm(),
+    a.dot(b))`. For 2D vectors the cross product is the perp-dot, and the unsigned angle is
+    `atan2(abs(a.x * b.y - a.y * b.x), dot(a, b))`. A comparison of the angle with a threshold
+    is NT301's, sin/cos of it NT1's, an axis-angle builder fed it NT201's.
+
+    ## Fix safety
+    Safe for `acos(dot(normalize(a), normalize(b)))`: the rewrite keeps the normalized vectors,
+    so nothing can over- or underflow that did not before, and it is at least as accurate at
+    every angle (bench/angles.py). Unsafe for the ratio form on raw vectors: the cross product
+    squares |a||b|, which overflows in float32 for |a||b| > 1.8e19 (and loses precision below
+    1e-19) where the original is finite. Unsafe in 2D, where the perp-dot reads `.x` and `.y`.
+    Display-only where the operands' dimension is unknown (a C struct with its own dot): the
+    cross product would need a function the file may not have. `glm::angle(a, b)` is itself
+    `acos(clamp(dot(x, y), -1, 1))` (glm/gtx/vector_angle.inl): not flagged, as it is a
+    library call, but it has the same error near 0 and π.
+    """
+
+    code = "NT302"
+    name = "angle-between-acos"
+    summary = "`acos(dot(a,b)/(|a||b|))` → `atan2(length(cross(a,b)), dot(a,b))` (accurate near 0 and π)"
+    needs = (b"acos",)
+
+    def check(self, ctx: FileContext) -> Iterator[Finding]:
+        for node in ctx.calls("acos"):
+            for pattern, form in _BETWEEN:
+                m = ctx.match(pattern, node)
+                if m is None:
+                    continue
+                if not _angle_goes_elsewhere(ctx, node):
+                    finding = self._finding(ctx, m, form)
+                    if finding is not None:
+                        yield finding
+                break
+
+    def _finding(self, ctx: FileContext, m: Match, form: str) -> Finding | None:
+        a, b = m.bindings["a"], m.bindings["b"]
+        acos_spelling = m.spelling
+        dot_info = next(info for _, info in m.calls if info.name == "dot")
+        norm_info = next((info for _, info in m.calls if info.name == "normalize"), None)
+        dims = {_vector_kind(ctx, a), _vector_kind(ctx, b)} - {0}
+        dim = dims.pop() if len(dims) == 1 else 0
+        if form == "normalized" and norm_info is not None:
+            a_code = self._normalized(ctx, a, norm_info)
+            b_code = self._normalized(ctx, b, norm_info)
+        else:
+            a_code, b_code = text(a), text(b)
+        atan2 = spelled("atan2", acos_spelling, ctx)
+        if dot_info.spelling.method:
+            ra, rb = wrap(a_code, precedence(a) if a_code == text(a) else 16, 15), b_code
+            dot = f"{ra}.dot({rb})"
+            cross_len = f"{ra}.cross({rb}).norm()"
+        else:
+            dot = f"{spelled('dot', dot_info.spelling, ctx)}({a_code}, {b_code})"
+            cross_len = f"{spelled('length', dot_info.spelling, ctx)}({spelled('cross', dot_info.spelling, ctx)}({a_code}, {b_code}))"
+        code = " ".join(text(m.node).split())
+        if dim == 2:
+            pa, pb = wrap(a_code, 16, 15), wrap(b_code, 16, 15)
+            perp = f"{pa}.x * {pb}.y - {pa}.y * {pb}.x"
+            absolute = spelled("abs", acos_spelling if ctx.dialect.c_suffixes else dot_info.spelling, ctx)
+            if ctx.dialect.c_suffixes and acos_spelling.prefix not in ("std::", "glm::"):
+                absolute = "fabs" + acos_spelling.suffix
+            content = f"{atan2}({absolute}({perp}), {dot})"
+            level, reason = UNSAFE, "2D vectors: the perp-dot reads the components .x and .y, which the type is assumed to have"
+        elif dim == 3:
+            content = f"{atan2}({cross_len}, {dot})"
+            level, reason = (SAFE, _RANGE_NORMALIZED) if form == "normalized" else (UNSAFE, _RANGE)
+        else:
+            content = f"{atan2}({cross_len}, {dot})"
+            fix = ctx.display_only(f"Replace with `{content}`",
+                                   "the vectors' dimension is not known from their declared types: the cross product may not exist for them")
+            return ctx.finding(self, m.node, self._message(code, content), fix)
+        fix = ctx.replacement(m, content, level, f"Replace with `{content}`", reason)
+        return ctx.finding(self, m.node, self._message(code, content), fix)
+
+    @staticmethod
+    def _normalized(ctx: FileContext, v: Node, info) -> str:  # type: ignore[no-untyped-def]
+        if info.spelling.method:
+            return f"{wrap(text(v), precedence(v), 15)}.normalized()"
+        return f"{spelled('normalize', info.spelling, ctx)}({text(v)})"
+
+    @staticmethod
+    def _message(code: str, content: str) -> str:
+        short = content if len(content) <= 80 else content[:79] + "…"
+        return (f"Angle between vectors via acos: `{code}` loses accuracy near 0 and π (acos is "
+                f"ill-conditioned at ±1); use `{short}`")
+
+
+# --- NT303 ------------------------------------------------------------------------------------
+
+
+class AtanOfRatio(Rule):
+    """## What it does
+    Finds the one-argument `atan` of a quotient, `atan(y / x)`, where the denominator is not a
+    constant.
+
+    ## Why is this bad?
+    `atan(y / x)` lies in (-π/2, π/2): it cannot tell (x, y) from (-x, -y), and it divides by
+    zero at x = 0. `atan2(y, x)` gives the angle of the point over the whole circle,
+    (-π, π], and is defined at x = 0. When the code means the direction of a vector, atan2 is
+    the right function; when it means a slope it is not.
+
+    ## Example
+    ```c
+    float heading = atanf(v.y / v.x);
+    ```
+
+    ## Use instead
+    ```c
+    float heading = atan2f(v.y, v.x);
+    ```
+    GLSL spells it as the two-argument `atan(y, x)`.
+
+    ## Fix safety
+    Display-only: the result changes by π in the left half-plane (x < 0), so which one the code
+    wants cannot be known from the code.
+    """
+
+    code = "NT303"
+    name = "atan-of-ratio"
+    summary = "`atan(y/x)` → `atan2(y, x)` (display-only: the quadrant changes)"
+    needs = (b"atan",)
+    display_only = True
+
+    def check(self, ctx: FileContext) -> Iterator[Finding]:
+        for node in ctx.calls("atan"):
+            info = ctx.matcher.callee(node)
+            if len(info.args) != 1:
+                continue
+            arg = strip_parens(info.args[0])
+            if arg.type != "binary_expression" or binary_operator(arg) != "/":
+                continue
+            y, x = arg.child_by_field_name("left"), arg.child_by_field_name("right")
+            if y is None or x is None or constant_of(ctx, x) is not None:
+                continue
+            outer = _consumer(node)
+            if outer is not None and outer.type == "argument_list" and outer.parent is not None and \
+                    callee(outer.parent, ctx.dialect).name in _FORWARD:
+                continue  # sin/cos/tan of it: NT102 rewrites the whole
+            atan2 = spelled("atan2", info.spelling, ctx)
+            content = f"{atan2}({wrap(text(y), precedence(y), PREC_ASSIGN)}, {wrap(text(x), precedence(x), PREC_ASSIGN)})"
+            code = " ".join(text(node).split())
+            message = (f"atan of a ratio: `{code}` lies in (-π/2, π/2) and divides by zero at x = 0; "
+                       f"`{content}` gives the full circle (-π, π] — the result changes by π where x < 0")
+            fix = ctx.display_only(f"Replace with `{content}`",
+                                   "the quadrant changes for x < 0: whether the code wants the direction or the slope cannot be known")
+            yield ctx.finding(self, node, message, fix)
