@@ -186,7 +186,9 @@ def constant_of(ctx: FileContext, node: Node) -> Constant | None:
 
 # --- operands ---------------------------------------------------------------------------------
 
-_CLAMPS = ("clamp($y, -1, 1)", "saturate($y)", "min(max($y, -1), 1)", "max(min($y, 1), -1)")
+# C's fminf/fmaxf keep their own canonical names (fmin/fmax), fmin/fmax become min/max.
+_CLAMPS = ("clamp($y, -1, 1)", "saturate($y)", "min(max($y, -1), 1)", "max(min($y, 1), -1)",
+           "fmin(fmax($y, -1), 1)", "fmax(fmin($y, 1), -1)")
 _UNIT_DOTS = ("dot(normalize($a), normalize($b))", "dot($a, $b) / (length($a) * length($b))")
 
 
@@ -235,6 +237,10 @@ def wrap(code: str, prec: int, need: int) -> str:
 
 
 def spelled(name: str, like: Spelling, ctx: FileContext) -> str:
+    if name == "atan2" and like.prefix == "glm::":
+        return "glm::atan"  # glm spells atan2 as the two-argument atan, like GLSL
+    if name == "abs" and like.prefix in ("std::", "glm::"):
+        return like.prefix + "abs"  # a bare abs(float) in C++ may be C's int abs
     out = spell(name, like, ctx.dialect)
     return out if out is not None else name
 
@@ -570,7 +576,7 @@ class AngleBetweenAcos(Rule):
         if dim == 2:
             pa, pb = wrap(a_code, 16, 15), wrap(b_code, 16, 15)
             perp = f"{pa}.x * {pb}.y - {pa}.y * {pb}.x"
-            absolute = spelled("abs", acos_spelling if ctx.dialect.c_suffixes else dot_info.spelling, ctx)
+            absolute = spelled("abs", acos_spelling, ctx)
             if ctx.dialect.c_suffixes and acos_spelling.prefix not in ("std::", "glm::"):
                 absolute = "fabs" + acos_spelling.suffix
             content = f"{atan2}({absolute}({perp}), {dot})"
@@ -646,6 +652,7 @@ class AtanOfRatio(Rule):
             y, x = arg.child_by_field_name("left"), arg.child_by_field_name("right")
             if y is None or x is None or constant_of(ctx, x) is not None:
                 continue
+            y, x = strip_parens(y), strip_parens(x)
             outer = _consumer(node)
             if outer is not None and outer.type == "argument_list" and outer.parent is not None and \
                     callee(outer.parent, ctx.dialect).name in _FORWARD:

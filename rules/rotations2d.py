@@ -14,7 +14,7 @@ from notrig.linter.patterns import Match
 from notrig.linter.rule import FileContext, Finding, Rule
 from notrig.linter.syntax import PREC_PRIMARY, binary_operator, callee, iter_descendants, precedence, strip_parens, text
 
-from .angles import constant_of, exact_cos, exact_sin, f32, literal, precision_of, spelled, wrap
+from .angles import constant_of, exact_cos, exact_sin, f32, literal, precision_of, rounded, spelled, wrap
 from .round_trips import angle_needed_elsewhere
 
 UNSAFE = Applicability.UNSAFE
@@ -135,9 +135,9 @@ class RotationFromAtan2(Rule):
             d = direction_of(ctx, m.bindings["a"], m)
             if d is None or angle_needed_elsewhere(ctx, m):
                 return None
-            # Columns (c, s), (-s, c) is the rotation by a; the other order is by -a.
-            by_minus = (index == 1) != rows
-            return self._matrix_finding(ctx, m, d, by_minus)
+            # cos a becomes dir.x and sin a dir.y wherever they stand, so the matrix keeps its
+            # meaning (by a or by -a, from rows or from columns).
+            return self._matrix_finding(ctx, m, d, index == 1)
         return None
 
     def _matrix_finding(self, ctx: FileContext, m: Match, d: Direction, by_minus: bool) -> Finding:
@@ -184,20 +184,17 @@ class RotationFromAtan2(Rule):
         if d.offset == 0.0:
             whole = _whole_vector(strip_parens(d.x), strip_parens(d.y))
             return whole if whole is not None else f"{vec2}({text(d.x)}, {text(d.y)})"
-        ck, sk = self._unit_complex(ctx, d, precision)
-        return f"{vec2}({ck} * {x} - {sk} * {y}, {sk} * {x} + {ck} * {y})"
+        ck, sk = self._unit_complex(d, precision)
+        folded = "float" if precision == "float" else "double"
+        return f"{vec2}({combo(ctx, ck, x, -sk, y, folded)}, {combo(ctx, sk, x, ck, y, folded)})"
 
     @staticmethod
-    def _unit_complex(ctx: FileContext, d: Direction, precision: str) -> tuple[str, str]:
-        """cos k and sin k of the offset, folded in double (60 digits) and rounded once to the
-        code's precision; a negative sine keeps its sign inside a parenthesis-free literal."""
+    def _unit_complex(d: Direction, precision: str) -> tuple[float, float]:
+        """cos k and sin k of the offset, folded from its exact value (60 digits) and rounded
+        once to the code's precision."""
         folded = "float" if precision == "float" else "double"
         offset = f32(d.offset) if d.offset_float32 else d.offset
-        from .angles import rounded
-
-        ck = literal(rounded(exact_cos(offset), folded), folded, ctx)
-        sk = literal(rounded(exact_sin(offset), folded), folded, ctx)
-        return (f"({ck})" if ck.startswith("-") else ck), (f"({sk})" if sk.startswith("-") else sk)
+        return rounded(exact_cos(offset), folded), rounded(exact_sin(offset), folded)
 
     @staticmethod
     def _fresh_name(ctx: FileContext, node: Node) -> str:
@@ -244,7 +241,8 @@ class RotationFromAtan2(Rule):
         sin_node = next(n for n, info in m.calls if info.name == "sin")
         spelling = ctx.matcher.callee(cos_node).spelling
         precision = precision_of(ctx, spelling, d.x)
-        ck, sk = self._unit_complex(ctx, d, precision)
+        ck, sk = self._unit_complex(d, precision)
+        folded = "float" if precision == "float" else "double"
         x = wrap(text(d.x), precedence(d.x), 13)
         y = wrap(text(d.y), precedence(d.y), 13)
         if ctx.dialect.hypot:
@@ -254,8 +252,8 @@ class RotationFromAtan2(Rule):
             vec2 = "double2" if precision == "double" and ctx.dialect.name == "hlsl" else \
                 ("dvec2" if precision == "double" else (ctx.dialect.vec2 or "vec2"))
             length = f"length({whole if whole is not None else f'{vec2}({text(d.x)}, {text(d.y)})'})"
-        c = f"({ck} * {x} - {sk} * {y}) / {length}"
-        s = f"({sk} * {x} + {ck} * {y}) / {length}"
+        c = f"({combo(ctx, ck, x, -sk, y, folded)}) / {length}"
+        s = f"({combo(ctx, sk, x, ck, y, folded)}) / {length}"
         edits = []
         for call, value in ((cos_node, c), (sin_node, s)):
             need = _required(call)
@@ -266,6 +264,18 @@ class RotationFromAtan2(Rule):
         message = (f"Rotation from atan2: `{code}` rotates by the angle of a direction plus a constant; "
                    f"cos and sin of it are the direction turned by (cos k, sin k), normalized")
         return ctx.finding(self, m.node, message, fix)
+
+
+def combo(ctx: FileContext, a: float, x: str, b: float, y: str, precision: str) -> str:
+    """`a * x + b * y` with the signs folded into the operators and unit coefficients dropped."""
+    def term(coefficient: float, operand: str) -> tuple[bool, str]:
+        magnitude = abs(coefficient)
+        body = operand if magnitude == 1.0 else f"{literal(magnitude, precision, ctx)} * {operand}"
+        return coefficient < 0 or (coefficient == 0 and str(coefficient).startswith("-")), body
+
+    neg_a, first = term(a, x)
+    neg_b, second = term(b, y)
+    return f"{'-' if neg_a else ''}{first} {'-' if neg_b else '+'} {second}"
 
 
 def _required(node: Node) -> int:
