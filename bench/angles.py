@@ -1,0 +1,382 @@
+#!/usr/bin/env python3
+"""The angle rules' study: NT301 exhaustively over float32, NT302's accuracy, NT203, speed.
+
+    bench/angles.py [--quick] [--json rules/studies/angles.json]
+
+Everything that measures is C compiled here with g++ -O2 (glibc's acosf/atan2f: the real C
+library, not a model). NT301: for each threshold T every float32 in [-1, 1] is tested with the
+naive `acosf(x) < T` and with `x > C`, C = cos(T) folded to float (nearest, and rounded toward
+the safe side as notrig writes it), and the disagreements counted; also against the exact
+test x > cos(T) (cos from 60 digits). NT302: angle error in rad of acos(dot/(|a||b|)) and
+atan2(|a×b|, a·b) in float32 and float64 against a long double truth, near 0, near π and
+uniform. Speed: naive time / rewrite time, medians of interleaved rounds in one process.
+`--quick` runs a strided sample instead of every float and short timings (a smoke test).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO.parent))
+sys.path.insert(0, str(REPO))
+
+from notrig.rules.angles import exact_cos, f32, rounded  # noqa: E402
+
+THRESHOLDS_DEG = (0.5, 1.0, 5.0, 10.0, 30.0, 45.0, 60.0, 90.0, 120.0, 150.0, 179.0)
+
+EXHAUSTIVE = r"""
+#include <math.h>
+#include <stdio.h>
+#include <stdint.h>
+#include <string.h>
+#include <stdlib.h>
+/* argv: stride, then per threshold: T, C_nearest, C_safe, C_exact_down (all as %a floats).
+   For every float x in [-1, 1] (every `stride`-th bit pattern): count
+   naive (acosf(x) < T) != (x > C_nearest), != (x > C_safe), and exact (x > cos T) != naive,
+   exact != safe. */
+int main(int argc, char **argv) {
+    long stride = atol(argv[1]);
+    int n = (argc - 2) / 4;
+    float T[32], CN[32], CS[32], CE[32];
+    long dn[32] = {0}, ds[32] = {0}, en[32] = {0}, es[32] = {0};
+    for (int k = 0; k < n; k++) {
+        T[k] = strtof(argv[2 + 4 * k], 0); CN[k] = strtof(argv[3 + 4 * k], 0);
+        CS[k] = strtof(argv[4 + 4 * k], 0); CE[k] = strtof(argv[5 + 4 * k], 0);
+    }
+    long count = 0;
+    for (int sign = 0; sign < 2; sign++) {
+        for (uint32_t bits = 0; bits <= 0x3f800000u; bits += (uint32_t)stride) {
+            uint32_t b = bits | (sign ? 0x80000000u : 0);
+            if (sign && bits == 0) continue;
+            float x; memcpy(&x, &b, 4);
+            float a = acosf(x);
+            count++;
+            for (int k = 0; k < n; k++) {
+                int naive = a < T[k], near = x > CN[k], safe = x > CS[k], exact = x > CE[k];
+                dn[k] += naive != near; ds[k] += naive != safe; en[k] += exact != naive; es[k] += exact != safe;
+            }
+        }
+    }
+    printf("%ld\n", count);
+    for (int k = 0; k < n; k++) printf("%ld %ld %ld %ld\n", dn[k], ds[k], en[k], es[k]);
+    return 0;
+}
+"""
+
+NAN_RATE = r"""
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+/* Nearly parallel pairs: a random unit direction u, b = u + delta * w (w random, |w| = 1),
+   delta log-uniform in [1e-7, 1e-3]; both normalized in float32 two ways (v / sqrt(v.v) and
+   v * (1 / sqrt(v.v)), glm's normalize); count dot > 1 (acosf NaN, the naive test false). */
+static double rnd(void) { return (rand() + 0.5) / ((double)RAND_MAX + 1.0); }
+static void unit(double *v) { double l; do { for (int i = 0; i < 3; i++) v[i] = 2 * rnd() - 1; l = sqrt(v[0]*v[0]+v[1]*v[1]+v[2]*v[2]); } while (l > 1 || l < 1e-3); for (int i = 0; i < 3; i++) v[i] /= l; }
+int main(int argc, char **argv) {
+    long n = atol(argv[1]); srand(12345);
+    long over_div = 0, over_mul = 0;
+    for (long k = 0; k < n; k++) {
+        double u[3], w[3]; unit(u); unit(w);
+        double delta = exp(log(1e-7) + rnd() * (log(1e-3) - log(1e-7)));
+        float a[3], b[3];
+        for (int i = 0; i < 3; i++) { a[i] = (float)u[i]; b[i] = (float)(u[i] + delta * w[i]); }
+        float la = sqrtf(a[0]*a[0]+a[1]*a[1]+a[2]*a[2]), lb = sqrtf(b[0]*b[0]+b[1]*b[1]+b[2]*b[2]);
+        float ia = 1.0f / la, ib = 1.0f / lb;
+        float d1 = (a[0]/la)*(b[0]/lb) + (a[1]/la)*(b[1]/lb) + (a[2]/la)*(b[2]/lb);
+        float d2 = (a[0]*ia)*(b[0]*ib) + (a[1]*ia)*(b[1]*ib) + (a[2]*ia)*(b[2]*ib);
+        over_div += d1 > 1.0f; over_mul += d2 > 1.0f;
+    }
+    printf("%ld %ld\n", over_div, over_mul);
+    return 0;
+}
+"""
+
+BETWEEN = r"""
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+/* Angle between a and b: a random direction scaled by a random magnitude, b = a turned by a
+   known angle about a random perpendicular axis, both rounded to T. Truth: the angle between
+   the rounded vectors, in long double (atan2l of |a x b| and a.b: products of floats and doubles
+   are exact or nearly so in 64 bits). Prints max and mean error of each form per region. */
+static double rnd(void) { return (rand() + 0.5) / ((double)RAND_MAX + 1.0); }
+#define FORMS(T, SQRT, ACOS, ATAN2, ABS) \
+static T dot_##T(const T *a, const T *b) { return a[0]*b[0] + a[1]*b[1] + a[2]*b[2]; } \
+static T naive_##T(const T *a, const T *b) { return ACOS(dot_##T(a, b) / (SQRT(dot_##T(a, a)) * SQRT(dot_##T(b, b)))); } \
+static T unit_##T(const T *a, const T *b) { T la = SQRT(dot_##T(a, a)), lb = SQRT(dot_##T(b, b)); \
+    T na[3] = {a[0]/la, a[1]/la, a[2]/la}, nb[3] = {b[0]/lb, b[1]/lb, b[2]/lb}; T d = dot_##T(na, nb); \
+    return ACOS(d > 1 ? 1 : (d < -1 ? -1 : d)); } \
+static T rewrite_##T(const T *a, const T *b) { T c[3] = {a[1]*b[2]-a[2]*b[1], a[2]*b[0]-a[0]*b[2], a[0]*b[1]-a[1]*b[0]}; \
+    return ATAN2(SQRT(dot_##T(c, c)), dot_##T(a, b)); } \
+static T rewrite_unit_##T(const T *a, const T *b) { T la = SQRT(dot_##T(a, a)), lb = SQRT(dot_##T(b, b)); \
+    T na[3] = {a[0]/la, a[1]/la, a[2]/la}, nb[3] = {b[0]/lb, b[1]/lb, b[2]/lb}; return rewrite_##T(na, nb); }
+FORMS(float, sqrtf, acosf, atan2f, fabsf)
+FORMS(double, sqrt, acos, atan2, fabs)
+static long double truth(const long double *a, const long double *b) {
+    long double c[3] = {a[1]*b[2]-a[2]*b[1], a[2]*b[0]-a[0]*b[2], a[0]*b[1]-a[1]*b[0]};
+    return atan2l(sqrtl(c[0]*c[0]+c[1]*c[1]+c[2]*c[2]), a[0]*b[0]+a[1]*b[1]+a[2]*b[2]);
+}
+int main(int argc, char **argv) {
+    long n = atol(argv[1]); int region = atoi(argv[2]); double mag_lo = atof(argv[3]), mag_hi = atof(argv[4]);
+    srand(777 + region);
+    double mx[8] = {0}, sum[8] = {0}; long cnt[8] = {0}, nan_[8] = {0};
+    for (long k = 0; k < n; k++) {
+        double u[3], p[3], l;
+        do { for (int i = 0; i < 3; i++) u[i] = 2*rnd()-1; l = sqrt(u[0]*u[0]+u[1]*u[1]+u[2]*u[2]); } while (l > 1 || l < 1e-3);
+        for (int i = 0; i < 3; i++) u[i] /= l;
+        do { for (int i = 0; i < 3; i++) p[i] = 2*rnd()-1; double d = p[0]*u[0]+p[1]*u[1]+p[2]*u[2];
+             for (int i = 0; i < 3; i++) p[i] -= d*u[i]; l = sqrt(p[0]*p[0]+p[1]*p[1]+p[2]*p[2]); } while (l < 1e-3);
+        for (int i = 0; i < 3; i++) p[i] /= l;
+        double th = region == 0 ? exp(log(1e-8) + rnd()*(log(1e-2)-log(1e-8)))
+                  : region == 1 ? M_PI - exp(log(1e-8) + rnd()*(log(1e-2)-log(1e-8))) : rnd()*M_PI;
+        double ma = exp(log(mag_lo) + rnd()*(log(mag_hi)-log(mag_lo))), mb = exp(log(mag_lo) + rnd()*(log(mag_hi)-log(mag_lo)));
+        double A[3], B[3];
+        for (int i = 0; i < 3; i++) { A[i] = ma*u[i]; B[i] = mb*(cos(th)*u[i] + sin(th)*p[i]); }
+        float af[3], bf[3]; long double al[3], bl[3], ad[3], bd[3];
+        for (int i = 0; i < 3; i++) { af[i] = (float)A[i]; bf[i] = (float)B[i]; al[i] = af[i]; bl[i] = bf[i]; ad[i] = A[i]; bd[i] = B[i]; }
+        long double tf = truth(al, bl), td = truth(ad, bd);
+        double r[8] = {naive_float(af, bf), unit_float(af, bf), rewrite_float(af, bf), rewrite_unit_float(af, bf),
+                       naive_double(A, B), unit_double(A, B), rewrite_double(A, B), rewrite_unit_double(A, B)};
+        for (int j = 0; j < 8; j++) {
+            long double t = j < 4 ? tf : td;
+            if (isnan(r[j])) { nan_[j]++; continue; }
+            double e = fabsl((long double)r[j] - t);
+            if (e > mx[j]) mx[j] = e; sum[j] += e; cnt[j]++;
+        }
+    }
+    for (int j = 0; j < 8; j++) printf("%.3e %.3e %ld\n", mx[j], cnt[j] ? sum[j]/cnt[j] : 0.0, nan_[j]);
+    return 0;
+}
+"""
+
+SPEED = r"""
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+/* Interleaved rounds over the same arrays; prints the median of each form's time per round. */
+#define N 4096
+static double now(void) { struct timespec t; clock_gettime(CLOCK_MONOTONIC, &t); return t.tv_sec + 1e-9 * t.tv_nsec; }
+static float xf[N], yf[N * 3], zf[N * 3]; static double xd[N], yd[N * 3], zd[N * 3];
+static volatile float sinkf; static volatile double sinkd;
+#define KERNELS(T, S, ACOS, ATAN2, SQRT, COS, SIN, C) \
+__attribute__((noinline)) static T thr_naive_##T(void) { T s = 0; for (int i = 0; i < N; i++) s += ACOS(x##S[i]) < (T)0.1 ? 1 : 0; return s; } \
+__attribute__((noinline)) static T thr_rewrite_##T(void) { T s = 0; for (int i = 0; i < N; i++) s += x##S[i] > (T)C ? 1 : 0; return s; } \
+__attribute__((noinline)) static T ang_naive_##T(void) { T s = 0; for (int i = 0; i < N; i++) { const T *a = y##S + 3*i, *b = z##S + 3*i; \
+    s += ACOS((a[0]*b[0]+a[1]*b[1]+a[2]*b[2]) / (SQRT(a[0]*a[0]+a[1]*a[1]+a[2]*a[2]) * SQRT(b[0]*b[0]+b[1]*b[1]+b[2]*b[2]))); } return s; } \
+__attribute__((noinline)) static T ang_rewrite_##T(void) { T s = 0; for (int i = 0; i < N; i++) { const T *a = y##S + 3*i, *b = z##S + 3*i; \
+    T c0 = a[1]*b[2]-a[2]*b[1], c1 = a[2]*b[0]-a[0]*b[2], c2 = a[0]*b[1]-a[1]*b[0]; \
+    s += ATAN2(SQRT(c0*c0+c1*c1+c2*c2), a[0]*b[0]+a[1]*b[1]+a[2]*b[2]); } return s; } \
+__attribute__((noinline)) static T rot_naive_##T(void) { T s = 0; for (int i = 0; i < N; i++) { const T *d = y##S + 3*i, *p = z##S + 3*i; \
+    T a = ATAN2(d[1], d[0]) + (T)0.5; s += p[0]*COS(a) - p[1]*SIN(a); } return s; } \
+__attribute__((noinline)) static T rot_rewrite_##T(void) { T s = 0; for (int i = 0; i < N; i++) { const T *d = y##S + 3*i, *p = z##S + 3*i; \
+    T h = hypot##S(d[0], d[1]); s += p[0]*(((T)0.87758256189037276 * d[0] - (T)0.47942553860420301 * d[1]) / h) \
+        - p[1]*(((T)0.47942553860420301 * d[0] + (T)0.87758256189037276 * d[1]) / h); } return s; }
+#define hypotf_ hypotf
+static float hypotf_f(float a, float b) { return hypotf(a, b); }
+static double hypotd(double a, double b) { return hypot(a, b); }
+#define hypotf hypotf_f
+KERNELS(float, f, acosf, atan2f, sqrtf, cosf, sinf, 0.99500411748886108)
+KERNELS(double, d, acos, atan2, sqrt, cos, sin, 0.99500416527802571)
+typedef float (*KF)(void); typedef double (*KD)(void);
+static int cmp(const void *a, const void *b) { double x = *(const double *)a, y = *(const double *)b; return x < y ? -1 : x > y; }
+int main(int argc, char **argv) {
+    int rounds = atoi(argv[1]); srand(3);
+    for (int i = 0; i < N; i++) { xf[i] = xd[i] = 2.0 * rand() / RAND_MAX - 1; }
+    for (int i = 0; i < 3 * N; i++) { yf[i] = yd[i] = 2.0 * rand() / RAND_MAX - 1; zf[i] = zd[i] = 2.0 * rand() / RAND_MAX - 1; }
+    KF kf[6] = {thr_naive_float, thr_rewrite_float, ang_naive_float, ang_rewrite_float, rot_naive_float, rot_rewrite_float};
+    KD kd[6] = {thr_naive_double, thr_rewrite_double, ang_naive_double, ang_rewrite_double, rot_naive_double, rot_rewrite_double};
+    static double t[12][1000];
+    for (int r = 0; r < rounds; r++) for (int k = 0; k < 12; k++) {
+        double t0 = now();
+        for (int rep = 0; rep < 20; rep++) { if (k < 6) sinkf = kf[k](); else sinkd = kd[k - 6](); }
+        t[k][r] = now() - t0;
+    }
+    for (int k = 0; k < 12; k++) { qsort(t[k], rounds, sizeof(double), cmp); printf("%.6e\n", t[k][rounds / 2]); }
+    return 0;
+}
+"""
+
+
+def build(workdir: Path, name: str, source: str) -> Path:
+    src = workdir / f"{name}.c"
+    src.write_text(source)
+    exe = workdir / name
+    subprocess.run(["gcc", "-O2", "-std=gnu11", "-o", str(exe), str(src), "-lm"], check=True)
+    return exe
+
+
+def run(exe: Path, *args: object) -> list[str]:
+    out = subprocess.run([str(exe), *map(str, args)], check=True, capture_output=True, text=True).stdout
+    return out.split("\n")
+
+
+def hexf(x: float) -> str:
+    return float.hex(x)
+
+
+def nt301_exhaustive(workdir: Path, quick: bool) -> dict:
+    exe = build(workdir, "exhaustive", EXHAUSTIVE)
+    args: list[str] = []
+    rows = []
+    for deg in THRESHOLDS_DEG:
+        t = f32(deg * math.pi / 180)
+        c = exact_cos(t)
+        near = rounded(c, "float")
+        safe = rounded(c, "float", "down")  # `acos(x) < T` -> `x > C`: C rounded down
+        args += [hexf(t), hexf(near), hexf(safe), hexf(safe)]
+        rows.append({"degrees": deg, "T": t, "C_nearest": near, "C_safe": safe})
+    stride = 4099 if quick else 1
+    out = run(exe, stride, *args)
+    tested = int(out[0])
+    for row, line in zip(rows, out[1:]):
+        dn, ds, en, es = map(int, line.split())
+        row.update({"naive_vs_nearest": dn, "naive_vs_safe": ds, "exact_vs_naive": en, "exact_vs_safe": es})
+    return {"floats_tested": tested, "stride": stride, "thresholds": rows}
+
+
+def nt301_nan(workdir: Path, quick: bool) -> dict:
+    exe = build(workdir, "nanrate", NAN_RATE)
+    n = 20_000 if quick else 1_000_000
+    over_div, over_mul = map(int, run(exe, n)[0].split())
+    return {"pairs": n, "dot_above_1_div": over_div / n, "dot_above_1_mul": over_mul / n}
+
+
+def nt302_accuracy(workdir: Path, quick: bool) -> dict:
+    exe = build(workdir, "between", BETWEEN)
+    n = 5_000 if quick else 200_000
+    names = ["naive", "clamped_unit", "rewrite", "rewrite_unit"]
+    result: dict = {}
+    for region, label in ((0, "near_0"), (1, "near_pi"), (2, "uniform")):
+        for mags, mlabel in (((0.5, 2.0), "unit"), ((1e-12, 1e12), "wide"), ((1e10, 1e18), "huge")):
+            lines = run(exe, n, region, *mags)
+            entry = {}
+            for j, line in enumerate(lines[:8]):
+                mx, mean, nans = line.split()
+                prec = "float32" if j < 4 else "float64"
+                entry.setdefault(prec, {})[names[j % 4]] = {"max": float(mx), "mean": float(mean), "nan": int(nans)}
+            result[f"{label}/{mlabel}"] = entry
+    result["samples"] = n
+    return result
+
+
+def speed(workdir: Path, quick: bool) -> dict:
+    exe = build(workdir, "speed", SPEED)
+    rounds = 5 if quick else 61
+    t = [float(x) for x in run(exe, rounds)[:12]]
+    out = {}
+    for k, name in enumerate(("NT301", "NT302", "NT203")):
+        out[name] = {"float32": t[2 * k] / t[2 * k + 1], "float64": t[6 + 2 * k] / t[6 + 2 * k + 1]}
+    out["rounds"] = rounds
+    return out
+
+
+def studies(data: dict, command: str) -> list[dict]:
+    ex = data["nt301"]
+    worst_near = max(r["naive_vs_nearest"] for r in ex["thresholds"])
+    worst_safe = max(r["naive_vs_safe"] for r in ex["thresholds"])
+    worst_exact = max(r["exact_vs_safe"] for r in ex["thresholds"])
+    sp = data["speed"]
+    acc = data["nt302"]
+
+    def fig(key: str, prec: str, form: str, what: str = "max") -> str:
+        return f"{acc[key][prec][form][what]:.2g}"
+
+    nan = data["nan"]
+    return [
+        {
+            "rule": "NT301", "title": "Angle threshold: exhaustive float32 check of the folded constant, NaN rate, speed",
+            "command": command,
+            "lines": [
+                f"Every float32 in [-1, 1] ({ex['floats_tested']} values{'' if ex['stride'] == 1 else ', strided'}), "
+                f"{len(ex['thresholds'])} thresholds from 0.5° to 179°, glibc acosf:",
+                f"  naive `acosf(x) < T` vs `x > C` with C = cos(T) rounded to nearest float: up to {worst_near} "
+                f"floats disagree per T ({', '.join(str(r['naive_vs_nearest']) for r in ex['thresholds'])})",
+                f"  vs C rounded toward the safe side (as notrig writes it): up to {worst_safe} "
+                f"({', '.join(str(r['naive_vs_safe']) for r in ex['thresholds'])})",
+                f"  the rewrite vs the exact test x > cos(T) (60 digits): {worst_exact} disagreements",
+                f"Nearly parallel normalized float32 pairs (angle 1e-7..1e-3 rad, {nan['pairs']} pairs): dot > 1 "
+                f"(acos NaN, the naive test false) for {100 * nan['dot_above_1_div']:.1f}% with v/|v|, "
+                f"{100 * nan['dot_above_1_mul']:.1f}% with v*(1/|v|)",
+                f"Speed naive/rewrite, g++ -O2: {sp['NT301']['float32']:.1f}× (float32), {sp['NT301']['float64']:.1f}× (float64)",
+            ],
+            "data": {"exhaustive": ex, "nan_rate": nan, "speed": sp["NT301"]},
+        },
+        {
+            "rule": "NT302", "title": "Angle between vectors: error in rad, acos forms vs atan2(|a×b|, a·b)",
+            "command": command,
+            "lines": [
+                f"{acc['samples']} pairs per region; truth: atan2 in long double of the rounded inputs",
+                f"near 0 (1e-8..1e-2 rad), |a|,|b| in [0.5, 2]: float32 max naive {fig('near_0/unit', 'float32', 'naive')}, "
+                f"clamped unit {fig('near_0/unit', 'float32', 'clamped_unit')}, rewrite {fig('near_0/unit', 'float32', 'rewrite')}, "
+                f"rewrite on normalized {fig('near_0/unit', 'float32', 'rewrite_unit')}; float64 naive "
+                f"{fig('near_0/unit', 'float64', 'naive')}, rewrite {fig('near_0/unit', 'float64', 'rewrite')}",
+                f"near π: float32 max naive {fig('near_pi/unit', 'float32', 'naive')}, rewrite {fig('near_pi/unit', 'float32', 'rewrite')}; "
+                f"float64 naive {fig('near_pi/unit', 'float64', 'naive')}, rewrite {fig('near_pi/unit', 'float64', 'rewrite')}",
+                f"uniform: float32 max naive {fig('uniform/unit', 'float32', 'naive')} (mean {fig('uniform/unit', 'float32', 'naive', 'mean')}), "
+                f"rewrite {fig('uniform/unit', 'float32', 'rewrite')} (mean {fig('uniform/unit', 'float32', 'rewrite', 'mean')})",
+                f"magnitudes 1e10..1e18 (|a||b| past 1.8e19): float32 max naive {fig('uniform/huge', 'float32', 'naive')}, "
+                f"rewrite on raw vectors {fig('uniform/huge', 'float32', 'rewrite')} (the cross product overflows: why the "
+                f"ratio form is unsafe), rewrite on normalized {fig('uniform/huge', 'float32', 'rewrite_unit')}",
+                f"Speed naive/rewrite, g++ -O2: {sp['NT302']['float32']:.2f}× (float32), {sp['NT302']['float64']:.2f}× (float64)",
+            ],
+            "data": {"accuracy": acc, "speed": sp["NT302"]},
+        },
+        {
+            "rule": "NT203", "title": "Rotation from atan2: speed of the hand-rolled rotation by atan2(d) + 0.5",
+            "command": command,
+            "lines": [
+                f"Speed naive/rewrite, g++ -O2 (atan2, cos, sin vs hypot and a constant unit complex number): "
+                f"{sp['NT203']['float32']:.1f}× (float32), {sp['NT203']['float64']:.1f}× (float64)",
+                "Accuracy: the fixtures' before/after runs (verify/execute.py, RUN_BOUNDS) compare the two forms "
+                "against the long double original.",
+            ],
+            "data": {"speed": sp["NT203"]},
+        },
+        {
+            "rule": "NT204", "title": "Euler angles from a direction: display-only",
+            "command": command,
+            "lines": ["Display-only, nothing measured: the replacement basis depends on the code's forward/up axes, "
+                      "rotation order and handedness, which notrig cannot read."],
+            "data": {},
+        },
+        {
+            "rule": "NT303", "title": "atan of a ratio: display-only",
+            "command": command,
+            "lines": ["Display-only, nothing measured: atan2(y, x) differs from atan(y / x) by π for x < 0, so the "
+                      "suggestion changes the result by design."],
+            "data": {},
+        },
+    ]
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--quick", action="store_true", help="strided sample, short timings (smoke test)")
+    parser.add_argument("--json", type=Path, help="write the study file (rules/studies/angles.json)")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        data = {"nt301": nt301_exhaustive(work, args.quick), "nan": nt301_nan(work, args.quick),
+                "nt302": nt302_accuracy(work, args.quick), "speed": speed(work, args.quick)}
+    command = "bench/angles.py" + (" --quick" if args.quick else "") + (f" --json {args.json}" if args.json else "")
+    out = studies(data, command)
+    for study in out:
+        print(f"{study['rule']}: {study['title']}")
+        for line in study["lines"]:
+            print("    " + line)
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(out, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
