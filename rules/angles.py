@@ -410,7 +410,8 @@ class AngleThreshold(Rule):
 
     def _level(self, ctx: FileContext, x: Node, constant: Constant | None, precision: str) -> tuple[Applicability, str]:
         if constant is None:
-            return UNSAFE, "the threshold is not a constant: for T outside [0, π] `d > cos(T)` differs from `acos(d) < T`"
+            return UNSAFE, ("the threshold is not a constant: for T outside [0, π] `d > cos(T)` differs from `acos(d) < T`, "
+                            "and for T below 2.4e-4 (float32) cos(T) rounds to 1, so d = 1 no longer passes")
         if precision == "long double":
             return UNSAFE, "cos(T) is folded to double, not to long double: long doubles within 1e-16 of cos(T) may be tested differently"
         if is_clamped(ctx, x) or is_unit_dot(ctx, x):
@@ -437,6 +438,10 @@ _BUILDER_NAME = re.compile(r"(?i)angle|axis|rotat|slerp")
 _FORWARD = frozenset({"sin", "cos", "tan"})
 _RANGE = ("the cross product squares |a||b|: in float32 it overflows for |a||b| > 1.8e19 and "
           "loses precision below 1e-19 (float64: outside 1e-154..1e154), where the original is finite")
+_ZERO_CLAMP = ("at a zero vector the clamp turns the NaN of 0/0 into ±1 on some implementations (llvmpipe: the "
+               "original gives π) where the rewrite gives atan2(0, 0)")
+_ZERO_METHOD = ("Eigen's normalized() returns a zero vector unchanged, so at a zero vector the original is "
+                "acos(0) = π/2 where the rewrite is atan2(0, 0) = 0")
 _RANGE_NORMALIZED = ("the rewrite works on the normalized vectors the original already computes, so its "
                      "magnitudes stay near 1 and it is at least as accurate everywhere (measured)")
 
@@ -584,6 +589,10 @@ class AngleBetweenAcos(Rule):
         elif dim == 3:
             content = f"{atan2}({cross_len}, {dot})"
             level, reason = (SAFE, _RANGE_NORMALIZED) if form == "normalized" else (UNSAFE, _RANGE)
+            if form == "normalized" and norm_info is not None and norm_info.spelling.method:
+                level, reason = UNSAFE, _ZERO_METHOD
+            elif any(info.name in ("clamp", "min", "max", "fmin", "fmax") for _, info in m.calls):
+                level, reason = UNSAFE, _ZERO_CLAMP
         else:
             content = f"{atan2}({cross_len}, {dot})"
             fix = ctx.display_only(f"Replace with `{content}`",

@@ -47,17 +47,33 @@ NO_COMPILER = {"metal": "no Metal compiler exists on Linux: Metal fixtures are p
 # CUDA-as-C++: NT101 2.12, NT102 5.24, NT103 4.00, NT104 1.91 (the CUDA kernels, which sum
 # several rewritten helpers, give the largest).
 RUN_BOUNDS = {"NT101": 4.0, "NT102": 8.0, "NT103": 8.0, "NT104": 4.0}  # C, C++, CUDA
+# The angle rules, measured the same way (max over C, C++, CUDA; GLSL and HLSL below):
+# - NT301 rewrites a comparison: the results are 0 or 1, and they agreed at every point (0 eps);
+#   any disagreement would be 1/eps, so the bound only says "none".
+# - NT302 is an accuracy rule: the rewrite is the more accurate one, so the difference is the
+#   original's own error, which no long double run shows (the fixtures' glm/Eigen float vectors
+#   stay float when widened). acos loses sqrt(2*eps) rad at a dot that rounds to 1 - eps/2:
+#   3.45e-4 rad = 2.9e3 float eps, measured 2.90e3 (between(): a = b = (1, 1, 1), where the
+#   rewrite gives 0 exactly); double: 1.33e3 eps (eigen_double).
+# - NT203: turned by the angle of d near +-pi, sin(atan2(d)) keeps only the absolute error of
+#   the rounded angle (ulp(pi) = 2.4e-7), which |p| (up to 1e3 in the sample) multiplies in
+#   R*p; the rewrite is closer to the exact value (checked by hand at the worst point:
+#   0.33447596 exact and rewritten, 0.33455247 original). Measured 670 eps (cpp turn/unturn).
+RUN_BOUNDS.update({"NT203": 2048.0, "NT301": 1.0, "NT302": 4096.0})
 # On llvmpipe the original is far from exact by itself: Mesa's acos/asin/atan are
 # approximations good to about 1e-4 relative, and no wider type has trig functions there to
 # show where the exact answer lies, so these bounds are what that error makes necessary.
 # Measured, 10^5 points (Mesa llvmpipe, LLVM 15), max over GLSL and HLSL: NT101 2500,
 # NT102 5573, NT103 1528, NT104 5281 eps.
 LLVMPIPE_BOUNDS = {"NT101": 4096.0, "NT102": 8192.0, "NT103": 2048.0, "NT104": 8192.0}
+# Angle rules on llvmpipe, measured: NT301 0 eps; NT302 3.01e3 (the original's acos error, as
+# natively); NT203 39.5 (Mesa's atan/sin/cos against normalize).
+LLVMPIPE_BOUNDS.update({"NT203": 4096.0, "NT301": 1.0, "NT302": 4096.0})
 # Where both results are this large they are both at the pole. Natively 1/eps (the default);
 # on llvmpipe the inaccurate angle smears a pole over |a| > 1/sqrt(eps) (tan(2*atan(1)) is
 # 1.5e5 there, not 1e7).
 POLE = {"native": None, "llvmpipe": float(2.0 ** 11.5)}
-NAN_AT_ORIGIN = frozenset({"NT103"})
+NAN_AT_ORIGIN = frozenset({"NT103", "NT203"})
 # Functions whose original is so ill-conditioned that the rule's bound cannot hold, by a factor
 # the harness cannot see from the values (not a^2, not an input): each gets its own bound in
 # eps, with the reason. They still run and are reported.
