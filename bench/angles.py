@@ -27,7 +27,7 @@ REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO.parent))
 sys.path.insert(0, str(REPO))
 
-from notrig.rules.angles import exact_cos, f32, rounded  # noqa: E402
+from notrig.rules.angles import exact_cos, f32, rounded
 
 THRESHOLDS_DEG = (0.5, 1.0, 5.0, 10.0, 30.0, 45.0, 60.0, 90.0, 120.0, 150.0, 179.0)
 
@@ -295,16 +295,16 @@ def studies(data: dict, command: str) -> list[dict]:
             "rule": "NT301", "title": "Angle threshold: exhaustive float32 check of the folded constant, NaN rate, speed",
             "command": command,
             "lines": [
-                f"Every float32 in [-1, 1] ({ex['floats_tested']} values{'' if ex['stride'] == 1 else ', strided'}), "
-                f"{len(ex['thresholds'])} thresholds from 0.5° to 179°, glibc acosf:",
-                f"  naive `acosf(x) < T` vs `x > C` with C = cos(T) rounded to nearest float: up to {worst_near} "
-                f"floats disagree per T ({', '.join(str(r['naive_vs_nearest']) for r in ex['thresholds'])})",
-                f"  vs C rounded toward the safe side (as notrig writes it): up to {worst_safe} "
-                f"({', '.join(str(r['naive_vs_safe']) for r in ex['thresholds'])})",
+                (f"Every float32 in [-1, 1] ({ex['floats_tested']} values{'' if ex['stride'] == 1 else ', strided'}), "
+                f"{len(ex['thresholds'])} thresholds from 0.5° to 179°, glibc acosf:"),
+                (f"  naive `acosf(x) < T` vs `x > C` with C = cos(T) rounded to nearest float: up to {worst_near} "
+                f"floats disagree per T ({', '.join(str(r['naive_vs_nearest']) for r in ex['thresholds'])})"),
+                (f"  vs C rounded toward the safe side (as notrig writes it): up to {worst_safe} "
+                f"({', '.join(str(r['naive_vs_safe']) for r in ex['thresholds'])})"),
                 f"  the rewrite vs the exact test x > cos(T) (60 digits): {worst_exact} disagreements",
-                f"Nearly parallel normalized float32 pairs (angle 1e-7..1e-3 rad, {nan['pairs']} pairs): dot > 1 "
+                (f"Nearly parallel normalized float32 pairs (angle 1e-7..1e-3 rad, {nan['pairs']} pairs): dot > 1 "
                 f"(acos NaN, the naive test false) for {100 * nan['dot_above_1_div']:.1f}% with v/|v|, "
-                f"{100 * nan['dot_above_1_mul']:.1f}% with v*(1/|v|)",
+                f"{100 * nan['dot_above_1_mul']:.1f}% with v*(1/|v|)"),
                 f"Speed naive/rewrite, g++ -O2: {sp['NT301']['float32']:.1f}× (float32), {sp['NT301']['float64']:.1f}× (float64)",
             ],
             "data": {"exhaustive": ex, "nan_rate": nan, "speed": sp["NT301"]},
@@ -314,17 +314,17 @@ def studies(data: dict, command: str) -> list[dict]:
             "command": command,
             "lines": [
                 f"{acc['samples']} pairs per region; truth: atan2 in long double of the rounded inputs",
-                f"near 0 (1e-8..1e-2 rad), |a|,|b| in [0.5, 2]: float32 max naive {fig('near_0/unit', 'float32', 'naive')}, "
+                (f"near 0 (1e-8..1e-2 rad), |a|,|b| in [0.5, 2]: float32 max naive {fig('near_0/unit', 'float32', 'naive')}, "
                 f"clamped unit {fig('near_0/unit', 'float32', 'clamped_unit')}, rewrite {fig('near_0/unit', 'float32', 'rewrite')}, "
                 f"rewrite on normalized {fig('near_0/unit', 'float32', 'rewrite_unit')}; float64 naive "
-                f"{fig('near_0/unit', 'float64', 'naive')}, rewrite {fig('near_0/unit', 'float64', 'rewrite')}",
-                f"near π: float32 max naive {fig('near_pi/unit', 'float32', 'naive')}, rewrite {fig('near_pi/unit', 'float32', 'rewrite')}; "
-                f"float64 naive {fig('near_pi/unit', 'float64', 'naive')}, rewrite {fig('near_pi/unit', 'float64', 'rewrite')}",
-                f"uniform: float32 max naive {fig('uniform/unit', 'float32', 'naive')} (mean {fig('uniform/unit', 'float32', 'naive', 'mean')}), "
-                f"rewrite {fig('uniform/unit', 'float32', 'rewrite')} (mean {fig('uniform/unit', 'float32', 'rewrite', 'mean')})",
-                f"magnitudes 1e10..1e18 (|a||b| past 1.8e19): float32 max naive {fig('uniform/huge', 'float32', 'naive')}, "
+                f"{fig('near_0/unit', 'float64', 'naive')}, rewrite {fig('near_0/unit', 'float64', 'rewrite')}"),
+                (f"near π: float32 max naive {fig('near_pi/unit', 'float32', 'naive')}, rewrite {fig('near_pi/unit', 'float32', 'rewrite')}; "
+                f"float64 naive {fig('near_pi/unit', 'float64', 'naive')}, rewrite {fig('near_pi/unit', 'float64', 'rewrite')}"),
+                (f"uniform: float32 max naive {fig('uniform/unit', 'float32', 'naive')} (mean {fig('uniform/unit', 'float32', 'naive', 'mean')}), "
+                f"rewrite {fig('uniform/unit', 'float32', 'rewrite')} (mean {fig('uniform/unit', 'float32', 'rewrite', 'mean')})"),
+                (f"magnitudes 1e10..1e18 (|a||b| past 1.8e19): float32 max naive {fig('uniform/huge', 'float32', 'naive')}, "
                 f"rewrite on raw vectors {fig('uniform/huge', 'float32', 'rewrite')} (the cross product overflows: why the "
-                f"ratio form is unsafe), rewrite on normalized {fig('uniform/huge', 'float32', 'rewrite_unit')}",
+                f"ratio form is unsafe), rewrite on normalized {fig('uniform/huge', 'float32', 'rewrite_unit')}"),
                 f"Speed naive/rewrite, g++ -O2: {sp['NT302']['float32']:.2f}× (float32), {sp['NT302']['float64']:.2f}× (float64)",
             ],
             "data": {"accuracy": acc, "speed": sp["NT302"]},
@@ -333,25 +333,25 @@ def studies(data: dict, command: str) -> list[dict]:
             "rule": "NT203", "title": "Rotation from atan2: speed of the hand-rolled rotation by atan2(d) + 0.5",
             "command": command,
             "lines": [
-                f"Speed naive/rewrite, g++ -O2 (atan2, cos, sin vs hypot and a constant unit complex number): "
-                f"{sp['NT203']['float32']:.1f}× (float32), {sp['NT203']['float64']:.1f}× (float64)",
-                "Accuracy: the fixtures' before/after runs (verify/execute.py, RUN_BOUNDS) compare the two forms "
-                "against the long double original.",
+                (f"Speed naive/rewrite, g++ -O2 (atan2, cos, sin vs hypot and a constant unit complex number): "
+                f"{sp['NT203']['float32']:.1f}× (float32), {sp['NT203']['float64']:.1f}× (float64)"),
+                ("Accuracy: the fixtures' before/after runs (verify/execute.py, RUN_BOUNDS) compare the two forms "
+                "against the long double original."),
             ],
             "data": {"speed": sp["NT203"]},
         },
         {
             "rule": "NT204", "title": "Euler angles from a direction: display-only",
             "command": command,
-            "lines": ["Display-only, nothing measured: the replacement basis depends on the code's forward/up axes, "
-                      "rotation order and handedness, which notrig cannot read."],
+            "lines": [("Display-only, nothing measured: the replacement basis depends on the code's forward/up axes, "
+                      "rotation order and handedness, which notrig cannot read.")],
             "data": {},
         },
         {
             "rule": "NT303", "title": "atan of a ratio: display-only",
             "command": command,
-            "lines": ["Display-only, nothing measured: atan2(y, x) differs from atan(y / x) by π for x < 0, so the "
-                      "suggestion changes the result by design."],
+            "lines": [("Display-only, nothing measured: atan2(y, x) differs from atan(y / x) by π for x < 0, so the "
+                      "suggestion changes the result by design.")],
             "data": {},
         },
     ]

@@ -12,21 +12,29 @@ from __future__ import annotations
 import math
 import re
 import struct
+from collections.abc import Iterator
 from dataclasses import dataclass
 from decimal import Decimal, localcontext
-from typing import Iterator
 
-from tree_sitter import Node
-
+from notrig.linter.dataflow import Variable
 from notrig.linter.fixes import Applicability
+from notrig.linter.languages import Spelling
 from notrig.linter.patterns import Match
 from notrig.linter.rule import FileContext, Finding, Rule
 from notrig.linter.syntax import (
-    BINARY_PRECEDENCE, PREC_ASSIGN, binary_operator, callee, nodes_of_types, number_value,
-    precedence, required_precedence, spell, strip_parens, text,
+    BINARY_PRECEDENCE,
+    PREC_ASSIGN,
+    binary_operator,
+    callee,
+    nodes_of_types,
+    number_value,
+    precedence,
+    required_precedence,
+    spell,
+    strip_parens,
+    text,
 )
-from notrig.linter.dataflow import Variable
-from notrig.linter.languages import Spelling
+from tree_sitter import Node
 
 SAFE, UNSAFE, DISPLAY = Applicability.SAFE, Applicability.UNSAFE, Applicability.DISPLAY_ONLY
 
@@ -310,7 +318,7 @@ def angle_compared_only(m: Match) -> bool:
         for read in seen.variable.reads:
             if any(a <= read.start_byte < b for a, b in chain):
                 continue
-            node, parent = _outside_parens(read)
+            _node, parent = _outside_parens(read)
             if parent is not None and parent.type == "call_expression":
                 continue
             if parent is None or parent.type != "binary_expression" or binary_operator(parent) not in _COMPARISONS:
@@ -340,9 +348,14 @@ class AngleThreshold(Rule):
     ```glsl
     if (dot(normalize(a), normalize(b)) > 0.99619472) { ... }
     ```
-    The constant is cos(T) computed from T's exact value and rounded, in the operand's
-    precision, toward the side that keeps `d > C` equal to `acos(d) < T` for every d (checked
-    exhaustively over float32 against the C library's acosf by bench/angles.py).
+    The constant is cos(T) computed from T's exact value (60 digits) and rounded, in the
+    operand's precision, toward the side that keeps `d > C` equal to the exact `acos(d) < T`
+    for every d: down for `>` and `<=`, up for `<` and `>=`. bench/angles.py checks it over
+    every float32 in [-1, 1] for 11 thresholds from 0.5° to 179°: the rewrite agrees with the
+    exact test everywhere. glibc's acosf test itself differs from the exact one at 0–3 floats per
+    T (its result rounds onto T), so the rewrite differs from the original there, by being
+    right; at T = float(π/2), just above π/2, acosf(d) rounds to T for every |d| < 4.4e-8, so
+    the original says false for all those tiny d where acos(d) < T holds.
 
     ## Fix safety
     Safe when T is a constant in [0, π] and the operand is clamped to [-1, 1] or is a dot of
@@ -438,6 +451,8 @@ _BUILDER_NAME = re.compile(r"(?i)angle|axis|rotat|slerp")
 _FORWARD = frozenset({"sin", "cos", "tan"})
 _RANGE = ("the cross product squares |a||b|: in float32 it overflows for |a||b| > 1.8e19 and "
           "loses precision below 1e-19 (float64: outside 1e-154..1e154), where the original is finite")
+_GLM_ANGLE = ("glm::angle assumes unit vectors (it is acos of the clamped dot): the rewrite gives the true angle "
+              "for any lengths, so the result changes wherever the arguments are not normalized")
 _ZERO_CLAMP = ("at a zero vector the clamp turns the NaN of 0/0 into ±1 on some implementations (llvmpipe: the "
                "original gives π) where the rewrite gives atan2(0, 0)")
 _ZERO_METHOD = ("Eigen's normalized() returns a zero vector unchanged, so at a zero vector the original is "
@@ -447,8 +462,13 @@ _RANGE_NORMALIZED = ("the rewrite works on the normalized vectors the original a
 
 
 def _vector_kind(ctx: FileContext, node: Node) -> int:
-    """2 or 3 when the declared type of the vector says so, else 0."""
+    """2 or 3 when the declared type of the vector says so (seen through normalize()), else 0."""
     node = strip_parens(node)
+    while node.type == "call_expression" and ctx.matcher.callee(node).name == "normalize":
+        info = ctx.matcher.callee(node)
+        node = strip_parens(info.args[0]) if info.args else node
+        if not info.args:
+            break
     if node.type != "identifier":
         return 0
     var = ctx.facts.variable_of(node)
@@ -461,7 +481,7 @@ def _vector_kind(ctx: FileContext, node: Node) -> int:
     return 0
 
 
-def declared_variable(ctx: FileContext, ident: Node | None) -> "Variable | None":
+def declared_variable(ctx: FileContext, ident: Node | None) -> Variable | None:
     """The variable a declarator's own identifier declares (resolve() skips it on purpose)."""
     if ident is None or ident.type != "identifier":
         return None
@@ -529,15 +549,20 @@ class AngleBetweenAcos(Rule):
     is NT301's, sin/cos of it NT1's, an axis-angle builder fed it NT201's.
 
     ## Fix safety
-    Safe for `acos(dot(normalize(a), normalize(b)))`: the rewrite keeps the normalized vectors,
-    so nothing can over- or underflow that did not before, and it is at least as accurate at
-    every angle (bench/angles.py). Unsafe for the ratio form on raw vectors: the cross product
-    squares |a||b|, which overflows in float32 for |a||b| > 1.8e19 (and loses precision below
-    1e-19) where the original is finite. Unsafe in 2D, where the perp-dot reads `.x` and `.y`.
-    Display-only where the operands' dimension is unknown (a C struct with its own dot): the
-    cross product would need a function the file may not have. `glm::angle(a, b)` is itself
-    `acos(clamp(dot(x, y), -1, 1))` (glm/gtx/vector_angle.inl): not flagged, as it is a
-    library call, but it has the same error near 0 and π.
+    Safe for `acos(dot(normalize(a), normalize(b)))` on 3-vectors: the rewrite keeps the
+    normalized vectors, so nothing can over- or underflow that did not before, and it is at
+    least as accurate at every angle, max and mean (bench/angles.py: float32 near 0, 6.9e-4 vs
+    5.3e-8 rad; uniform mean 3.4e-7 vs 4.4e-8). Unsafe for the ratio form on raw vectors: the
+    cross product squares |a||b|, which overflows in float32 for |a||b| > 1.8e19 (error 1.6 rad
+    measured at 1e10..1e18) and loses precision below 1e-19, where the original is finite.
+    Unsafe for the clamped forms: at a zero vector a clamp may turn the NaN of 0/0 into ±1
+    (llvmpipe does; the original then says π), where the rewrite gives atan2(0, 0). Unsafe
+    for Eigen's `normalized()`, which returns a zero vector unchanged (acos(0) = π/2 against
+    atan2(0, 0) = 0). Unsafe in 2D, where the perp-dot reads `.x` and `.y`. Display-only where
+    the operands' dimension is unknown (a C struct with its own dot): the cross product would
+    need a function the file may not have. `glm::angle(a, b)` on 3-vectors is itself
+    `acos(clamp(dot(a, b), -1, 1))` (glm/gtx/vector_angle.inl) and is reported too, unsafe:
+    glm requires unit arguments and the rewrite gives the true angle for any lengths.
     """
 
     code = "NT302"
@@ -546,6 +571,10 @@ class AngleBetweenAcos(Rule):
     needs = (b"acos",)
 
     def check(self, ctx: FileContext) -> Iterator[Finding]:
+        for node in ctx.calls(None):
+            finding = self._glm_angle(ctx, node)
+            if finding is not None:
+                yield finding
         for node in ctx.calls("acos"):
             for pattern, form in _BETWEEN:
                 m = ctx.match(pattern, node)
@@ -600,6 +629,24 @@ class AngleBetweenAcos(Rule):
             return ctx.finding(self, m.node, self._message(code, content), fix)
         fix = ctx.replacement(m, content, level, f"Replace with `{content}`", reason)
         return ctx.finding(self, m.node, self._message(code, content), fix)
+
+    def _glm_angle(self, ctx: FileContext, node: Node) -> Finding | None:
+        """`glm::angle(a, b)` (glm/gtx/vector_angle.inl): acos(clamp(dot(a, b), -1, 1))."""
+        info = ctx.matcher.callee(node)
+        if "".join(info.raw.split()) != "glm::angle" or len(info.args) != 2:
+            return None
+        a, b = info.args
+        dims = {_vector_kind(ctx, a), _vector_kind(ctx, b)} - {0}
+        if dims != {3} or _angle_goes_elsewhere(ctx, node):
+            return None
+        a_code, b_code = text(a), text(b)
+        content = f"glm::atan(glm::length(glm::cross({a_code}, {b_code})), glm::dot({a_code}, {b_code}))"
+        m = Match(node, {"a": a, "b": b})
+        fix = ctx.replacement(m, content, UNSAFE, f"Replace with `{content}`", _GLM_ANGLE)
+        code = " ".join(text(node).split())
+        message = (f"Angle between vectors via acos: `{code}` is acos(clamp(dot(a, b), -1, 1)) inside glm, which "
+                   f"loses accuracy near 0 and π; use `{content}`")
+        return ctx.finding(self, node, message, fix)
 
     @staticmethod
     def _normalized(ctx: FileContext, v: Node, info) -> str:  # type: ignore[no-untyped-def]

@@ -4,17 +4,33 @@ NT204 euler-from-direction."""
 from __future__ import annotations
 
 import re
+from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Iterator
-
-from tree_sitter import Node
 
 from notrig.linter.fixes import Applicability, Edit, Fix
 from notrig.linter.patterns import Match
 from notrig.linter.rule import FileContext, Finding, Rule
-from notrig.linter.syntax import PREC_PRIMARY, binary_operator, callee, iter_descendants, precedence, strip_parens, text
+from notrig.linter.syntax import (
+    binary_operator,
+    callee,
+    iter_descendants,
+    precedence,
+    strip_parens,
+    text,
+)
+from tree_sitter import Node
 
-from .angles import constant_of, exact_cos, exact_sin, f32, literal, precision_of, rounded, spelled, wrap
+from .angles import (
+    constant_of,
+    exact_cos,
+    exact_sin,
+    f32,
+    literal,
+    precision_of,
+    rounded,
+    spelled,
+    wrap,
+)
 from .round_trips import angle_needed_elsewhere
 
 UNSAFE = Applicability.UNSAFE

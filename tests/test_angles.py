@@ -10,7 +10,6 @@ from decimal import Decimal
 from pathlib import Path
 
 import pytest
-
 from notrig.rules.angles import _f32_step, exact_cos, exact_sin, f32, rounded
 from tools import notrig_command
 
@@ -43,7 +42,7 @@ def test_the_folded_constant_splits_floats_exactly_where_cos_does(degrees: float
 def _check(tmp_path: Path, name: str, code: str) -> list[dict]:
     path = tmp_path / name
     path.write_text(code)
-    out = subprocess.run([*notrig_command(), "check", "--no-cache", "--output-format", "json", str(path)],
+    out = subprocess.run([*notrig_command(), "check", "--no-cache", "--output-format", "json", str(path)], check=False,
                          capture_output=True, text=True, timeout=60)
     return json.loads(out.stdout)
 

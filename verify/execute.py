@@ -47,28 +47,32 @@ NO_COMPILER = {"metal": "no Metal compiler exists on Linux: Metal fixtures are p
 # CUDA-as-C++: NT101 2.12, NT102 5.24, NT103 4.00, NT104 1.91 (the CUDA kernels, which sum
 # several rewritten helpers, give the largest).
 RUN_BOUNDS = {"NT101": 4.0, "NT102": 8.0, "NT103": 8.0, "NT104": 4.0}  # C, C++, CUDA
-# The angle rules, measured the same way (max over C, C++, CUDA; GLSL and HLSL below):
-# - NT301 rewrites a comparison: the results are 0 or 1, and they agreed at every point (0 eps);
-#   any disagreement would be 1/eps, so the bound only says "none".
+# The angle rules, measured the same way at 10^5 points (max over C, C++, CUDA):
+# - NT301 rewrites a comparison: the results are 0 or 1, and where the operand is clamped they
+#   agreed at every point (0 eps); any disagreement is 1/eps, so the bound says "none". The
+#   dot of normalized vectors is held to its own bound below (ILL_CONDITIONED).
 # - NT302 is an accuracy rule: the rewrite is the more accurate one, so the difference is the
 #   original's own error, which no long double run shows (the fixtures' glm/Eigen float vectors
-#   stay float when widened). acos loses sqrt(2*eps) rad at a dot that rounds to 1 - eps/2:
-#   3.45e-4 rad = 2.9e3 float eps, measured 2.90e3 (between(): a = b = (1, 1, 1), where the
-#   rewrite gives 0 exactly); double: 1.33e3 eps (eigen_double).
+#   stay float when widened). acos loses sqrt(2*k*eps/2) rad at a dot k ulps below 1: the
+#   catalog's 6.9e-4 rad (k = 4) is 5.8e3 float eps. Measured 4.07e3 (cpp planar, cuda between).
 # - NT203: turned by the angle of d near +-pi, sin(atan2(d)) keeps only the absolute error of
 #   the rounded angle (ulp(pi) = 2.4e-7), which |p| (up to 1e3 in the sample) multiplies in
-#   R*p; the rewrite is closer to the exact value (checked by hand at the worst point:
-#   0.33447596 exact and rewritten, 0.33455247 original). Measured 670 eps (cpp turn/unturn).
-RUN_BOUNDS.update({"NT203": 2048.0, "NT301": 1.0, "NT302": 4096.0})
+#   R*p; the rewrite is closer to the exact value (checked at a worst point: 0.33447596 exact
+#   and rewritten, 0.33455247 original). Measured 968 eps (cpp turn).
+RUN_BOUNDS.update({"NT203": 2048.0, "NT301": 1.0, "NT302": 8192.0})
 # On llvmpipe the original is far from exact by itself: Mesa's acos/asin/atan are
 # approximations good to about 1e-4 relative, and no wider type has trig functions there to
 # show where the exact answer lies, so these bounds are what that error makes necessary.
 # Measured, 10^5 points (Mesa llvmpipe, LLVM 15), max over GLSL and HLSL: NT101 2500,
 # NT102 5573, NT103 1528, NT104 5281 eps.
 LLVMPIPE_BOUNDS = {"NT101": 4096.0, "NT102": 8192.0, "NT103": 2048.0, "NT104": 8192.0}
-# Angle rules on llvmpipe, measured: NT301 0 eps; NT302 3.01e3 (the original's acos error, as
-# natively); NT203 39.5 (Mesa's atan/sin/cos against normalize).
-LLVMPIPE_BOUNDS.update({"NT203": 4096.0, "NT301": 1.0, "NT302": 4096.0})
+# Angle rules on llvmpipe, measured at 10^5 points: NT203 41.5 eps (Mesa's atan/sin/cos against
+# normalize); NT302 4.48e3 (the original's acos error, as natively). NT301: Mesa's acos is
+# good to about 1e-4 rad, so for operands within about 1e-4 of cos(T) the original's answer is
+# wrong and the rewrite's right (glsl wide: c = -0.17361 against cos(100 deg) = -0.17365), and
+# a normalized dot that rounds past 1 makes acos NaN (glsl aligned): each is one flipped 0/1,
+# 2^23 eps, the most a comparison can differ by. Flips seen: 4 of 6 functions, 1-2 each.
+LLVMPIPE_BOUNDS.update({"NT203": 128.0, "NT301": 2.0**23, "NT302": 8192.0})
 # Where both results are this large they are both at the pole. Natively 1/eps (the default);
 # on llvmpipe the inaccurate angle smears a pole over |a| > 1/sqrt(eps) (tan(2*atan(1)) is
 # 1.5e5 there, not 1e7).
@@ -90,6 +94,18 @@ ILL_CONDITIONED: dict[tuple[str, str], tuple[float, str]] = {
         "x = 1.5e-7 the original gives -0.656 where the exact value (and the rewrite) is -1.012",
     ),
     ("hlsl/nt102.hlsl", "main"): (_HALF, "sums divided(), above, into d[8]"),
+    ("cpp/nt301.cpp", "parallel"): (
+        2.0**23,
+        "acos of the dot of two normalized float vectors is NaN where the dot rounds past 1 (nearly "
+        "parallel inputs): the original says false (0) there, the rewrite true (1), the documented "
+        "improvement; one flipped 0/1 is 2^23 eps (measured once in 10^5 points)",
+    ),
+    ("cpp/nt302.cpp", "eigen_double"): (
+        2.0**28,
+        "the double original's acos error at a dot k ulps below 1 is sqrt(k*eps) rad = 1.5e-8*sqrt(k), "
+        "6.7e7*sqrt(k) double eps, which the rewrite does not have (measured 1.15e5 against the "
+        "long double reference, 6.7e6 plain)",
+    ),
 }
 # Fixtures whose whole point is that nothing changes.
 MUST_NOT_CHANGE = ("legitimate", "ignore_file")
