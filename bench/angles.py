@@ -74,26 +74,70 @@ NAN_RATE = r"""
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
-/* Nearly parallel pairs: a random unit direction u, b = u + delta * w (w random, |w| = 1),
-   delta log-uniform in [1e-7, 1e-3]; both normalized in float32 two ways (v / sqrt(v.v) and
-   v * (1 / sqrt(v.v)), glm's normalize); count dot > 1 (acosf NaN, the naive test false). */
+/* Nearly parallel pairs: a random unit direction u, b = u turned by an angle theta about a
+   random perpendicular axis, theta log-uniform in [1e-7, 1e-3] rad; both rounded to float and
+   normalized in float32 two ways (v / sqrt(v.v), and v * (1 / sqrt(v.v)) as glm's normalize);
+   count dot > 1 (acosf NaN: the naive test false), overall and per decade of theta. */
 static double rnd(void) { return (rand() + 0.5) / ((double)RAND_MAX + 1.0); }
 static void unit(double *v) { double l; do { for (int i = 0; i < 3; i++) v[i] = 2 * rnd() - 1; l = sqrt(v[0]*v[0]+v[1]*v[1]+v[2]*v[2]); } while (l > 1 || l < 1e-3); for (int i = 0; i < 3; i++) v[i] /= l; }
 int main(int argc, char **argv) {
     long n = atol(argv[1]); srand(12345);
-    long over_div = 0, over_mul = 0;
+    long over_div[5] = {0}, over_mul[5] = {0}, count[5] = {0};
     for (long k = 0; k < n; k++) {
-        double u[3], w[3]; unit(u); unit(w);
-        double delta = exp(log(1e-7) + rnd() * (log(1e-3) - log(1e-7)));
+        double u[3], p[3], l; unit(u);
+        do { unit(p); double d = p[0]*u[0]+p[1]*u[1]+p[2]*u[2]; for (int i = 0; i < 3; i++) p[i] -= d*u[i];
+             l = sqrt(p[0]*p[0]+p[1]*p[1]+p[2]*p[2]); } while (l < 1e-3);
+        for (int i = 0; i < 3; i++) p[i] /= l;
+        double lt = log(1e-7) + rnd() * (log(1e-3) - log(1e-7)), th = exp(lt);
+        int bin = (int)floor((lt - log(1e-7)) / log(10.0)); if (bin > 3) bin = 3;
         float a[3], b[3];
-        for (int i = 0; i < 3; i++) { a[i] = (float)u[i]; b[i] = (float)(u[i] + delta * w[i]); }
+        for (int i = 0; i < 3; i++) { a[i] = (float)u[i]; b[i] = (float)(cos(th)*u[i] + sin(th)*p[i]); }
         float la = sqrtf(a[0]*a[0]+a[1]*a[1]+a[2]*a[2]), lb = sqrtf(b[0]*b[0]+b[1]*b[1]+b[2]*b[2]);
         float ia = 1.0f / la, ib = 1.0f / lb;
         float d1 = (a[0]/la)*(b[0]/lb) + (a[1]/la)*(b[1]/lb) + (a[2]/la)*(b[2]/lb);
         float d2 = (a[0]*ia)*(b[0]*ib) + (a[1]*ia)*(b[1]*ib) + (a[2]*ia)*(b[2]*ib);
-        over_div += d1 > 1.0f; over_mul += d2 > 1.0f;
+        over_div[bin] += d1 > 1.0f; over_mul[bin] += d2 > 1.0f; count[bin]++;
+        over_div[4] += d1 > 1.0f; over_mul[4] += d2 > 1.0f; count[4]++;
     }
-    printf("%ld %ld\n", over_div, over_mul);
+    for (int b = 0; b < 5; b++) printf("%ld %ld %ld\n", count[b], over_div[b], over_mul[b]);
+    return 0;
+}
+"""
+
+ROTATION = r"""
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+/* x' = p.x cos(a) - p.y sin(a) with a = atan2(d.y, d.x) + 0.5: the atan2/cos/sin form against
+   the rewrite (d turned by the constant (cos 0.5, sin 0.5), over hypot), float32 and float64,
+   |p| = 1; truth in long double from the same rounded inputs. region 0: d uniform on the
+   circle; 1: d within 1e-3 rad of the negative x axis (the angle near ±π). Error in rad-like
+   absolute units (|x'| <= 1). */
+static double rnd(void) { return (rand() + 0.5) / ((double)RAND_MAX + 1.0); }
+int main(int argc, char **argv) {
+    long n = atol(argv[1]); int region = atoi(argv[2]); srand(99 + region);
+    const double C = 0.87758256189037276, S = 0.47942553860420301;
+    double mx[4] = {0}, sum[4] = {0};
+    for (long k = 0; k < n; k++) {
+        double t = region == 0 ? (2 * rnd() - 1) * M_PI : M_PI + (2 * rnd() - 1) * 1e-3;
+        double r = exp(log(1e-3) + rnd() * (log(1e3) - log(1e-3))), q = rnd() * 2 * M_PI;
+        float dxf = (float)(r * cos(t)), dyf = (float)(r * sin(t)), pxf = (float)cos(q), pyf = (float)sin(q);
+        double dx = r * cos(t), dy = r * sin(t), px = cos(q), py = sin(q);
+        float af = atan2f(dyf, dxf) + 0.5f;
+        float nf = pxf * cosf(af) - pyf * sinf(af);
+        float hf = hypotf(dxf, dyf);
+        float rf = pxf * ((0.87758255f * dxf - 0.47942555f * dyf) / hf) - pyf * ((0.47942555f * dxf + 0.87758255f * dyf) / hf);
+        double ad = atan2(dy, dx) + 0.5;
+        double nd = px * cos(ad) - py * sin(ad);
+        double hd = hypot(dx, dy);
+        double rd = px * ((C * dx - S * dy) / hd) - py * ((S * dx + C * dy) / hd);
+        long double tf, td;
+        { long double a = atan2l((long double)dyf, (long double)dxf) + (long double)0.5f; tf = pxf * cosl(a) - pyf * sinl(a); }
+        { long double a = atan2l((long double)dy, (long double)dx) + 0.5L; td = px * cosl(a) - py * sinl(a); }
+        double e[4] = {fabsl(nf - tf), fabsl(rf - tf), fabsl(nd - td), fabsl(rd - td)};
+        for (int j = 0; j < 4; j++) { if (e[j] > mx[j]) mx[j] = e[j]; sum[j] += e[j]; }
+    }
+    for (int j = 0; j < 4; j++) printf("%.3e %.3e\n", mx[j], sum[j] / n);
     return 0;
 }
 """
@@ -179,10 +223,7 @@ __attribute__((noinline)) static T rot_naive_##T(void) { T s = 0; for (int i = 0
 __attribute__((noinline)) static T rot_rewrite_##T(void) { T s = 0; for (int i = 0; i < N; i++) { const T *d = y##S + 3*i, *p = z##S + 3*i; \
     T h = hypot##S(d[0], d[1]); s += p[0]*(((T)0.87758256189037276 * d[0] - (T)0.47942553860420301 * d[1]) / h) \
         - p[1]*(((T)0.47942553860420301 * d[0] + (T)0.87758256189037276 * d[1]) / h); } return s; }
-#define hypotf_ hypotf
-static float hypotf_f(float a, float b) { return hypotf(a, b); }
-static double hypotd(double a, double b) { return hypot(a, b); }
-#define hypotf hypotf_f
+#define hypotd hypot /* the kernels spell hypot with the precision suffix: hypotf, hypotd */
 KERNELS(float, f, acosf, atan2f, sqrtf, cosf, sinf, 0.99500411748886108)
 KERNELS(double, d, acos, atan2, sqrt, cos, sin, 0.99500416527802571)
 typedef float (*KF)(void); typedef double (*KD)(void);
@@ -196,7 +237,7 @@ int main(int argc, char **argv) {
     static double t[12][1000];
     for (int r = 0; r < rounds; r++) for (int k = 0; k < 12; k++) {
         double t0 = now();
-        for (int rep = 0; rep < 20; rep++) { if (k < 6) sinkf = kf[k](); else sinkd = kd[k - 6](); }
+        for (int rep = 0; rep < 200; rep++) { if (k < 6) sinkf = kf[k](); else sinkd = kd[k - 6](); }
         t[k][r] = now() - t0;
     }
     for (int k = 0; k < 12; k++) { qsort(t[k], rounds, sizeof(double), cmp); printf("%.6e\n", t[k][rounds / 2]); }
@@ -245,8 +286,27 @@ def nt301_exhaustive(workdir: Path, quick: bool) -> dict:
 def nt301_nan(workdir: Path, quick: bool) -> dict:
     exe = build(workdir, "nanrate", NAN_RATE)
     n = 20_000 if quick else 1_000_000
-    over_div, over_mul = map(int, run(exe, n)[0].split())
-    return {"pairs": n, "dot_above_1_div": over_div / n, "dot_above_1_mul": over_mul / n}
+    rows = [list(map(int, line.split())) for line in run(exe, n)[:5]]
+    decades = ["1e-7..1e-6", "1e-6..1e-5", "1e-5..1e-4", "1e-4..1e-3"]
+    by_decade = {d: {"pairs": c, "dot_above_1_div": od / c if c else 0.0, "dot_above_1_mul": om / c if c else 0.0}
+                 for d, (c, od, om) in zip(decades, rows[:4], strict=True)}
+    count, over_div, over_mul = rows[4]
+    return {"pairs": count, "dot_above_1_div": over_div / count, "dot_above_1_mul": over_mul / count,
+            "by_angle": by_decade}
+
+
+def nt203_accuracy(workdir: Path, quick: bool) -> dict:
+    exe = build(workdir, "rotation", ROTATION)
+    n = 5_000 if quick else 200_000
+    result: dict = {"samples": n}
+    for region, label in ((0, "uniform"), (1, "near_pi")):
+        lines = run(exe, n, region)
+        values = [tuple(map(float, line.split())) for line in lines[:4]]
+        result[label] = {
+            "float32": {"naive": {"max": values[0][0], "mean": values[0][1]}, "rewrite": {"max": values[1][0], "mean": values[1][1]}},
+            "float64": {"naive": {"max": values[2][0], "mean": values[2][1]}, "rewrite": {"max": values[3][0], "mean": values[3][1]}},
+        }
+    return result
 
 
 def nt302_accuracy(workdir: Path, quick: bool) -> dict:
@@ -278,80 +338,110 @@ def speed(workdir: Path, quick: bool) -> dict:
     return out
 
 
+def _listed(rows: list[dict], key: str) -> str:
+    return ", ".join(f"{r['degrees']:g}°: {r[key]}" for r in rows)
+
+
 def studies(data: dict, command: str) -> list[dict]:
     ex = data["nt301"]
-    worst_near = max(r["naive_vs_nearest"] for r in ex["thresholds"])
-    worst_safe = max(r["naive_vs_safe"] for r in ex["thresholds"])
-    worst_exact = max(r["exact_vs_safe"] for r in ex["thresholds"])
+    rows = ex["thresholds"]
+    # T = float32(pi/2) lies above pi/2 and acosf(x) rounds to it for every tiny |x|: listed apart.
+    regular = [r for r in rows if r["degrees"] != 90.0]
+    right = next((r for r in rows if r["degrees"] == 90.0), None)
+    worst_exact = max(r["exact_vs_safe"] for r in rows)
     sp = data["speed"]
     acc = data["nt302"]
+    rot = data["nt203"]
+    nan = data["nan"]
 
     def fig(key: str, prec: str, form: str, what: str = "max") -> str:
         return f"{acc[key][prec][form][what]:.2g}"
 
-    nan = data["nan"]
+    def rfig(region: str, prec: str, form: str, what: str = "max") -> str:
+        return f"{rot[region][prec][form][what]:.2g}"
+
+    nt301_lines = [
+        (f"Every float32 in [-1, 1] ({ex['floats_tested']} values{'' if ex['stride'] == 1 else ', strided'}), "
+         f"{len(rows)} thresholds T = float(degrees·π/180), glibc acosf, floats where the two tests disagree:"),
+        f"  naive `acosf(x) < T` vs `x > C`, C = cos(T) rounded to nearest: {_listed(regular, 'naive_vs_nearest')}",
+        f"  naive vs C rounded toward the safe side (notrig's): {_listed(regular, 'naive_vs_safe')}",
+        (f"  the safe rewrite vs the exact test (cos(T) to 60 digits): {worst_exact} at every T; so the naive "
+         f"test's own error, {_listed(regular, 'exact_vs_naive')}, is where the rewrite differs from it"),
+    ]
+    if right is not None:
+        nt301_lines.append(
+            f"  90°: T = float(π/2) = 1.5707964 > π/2, and acosf(x) rounds to T for every |x| < 4.4e-8: the naive "
+            f"test is false on {right['exact_vs_naive']} tiny floats where acos(x) < T; the rewrite (C = "
+            f"{right['C_safe']:.8g}) agrees with the exact test on all")
+    nt301_lines += [
+        (f"Nearly parallel normalized float32 pairs (angle log-uniform in 1e-7..1e-3 rad, {nan['pairs']} pairs): "
+         f"dot > 1 (acos NaN, the naive test false) for {100 * nan['dot_above_1_div']:.1f}% with v/|v|, "
+         f"{100 * nan['dot_above_1_mul']:.1f}% with v*(1/|v|); by angle: "
+         + ", ".join(f"{k} rad {100 * v['dot_above_1_div']:.1f}%/{100 * v['dot_above_1_mul']:.1f}%"
+                     for k, v in nan["by_angle"].items())),
+        (f"Speed naive/rewrite, g++ -O2, medians of {sp['rounds']} interleaved rounds: "
+         f"{sp['NT301']['float32']:.1f}× (float32), {sp['NT301']['float64']:.1f}× (float64)"),
+    ]
     return [
         {
             "rule": "NT301", "title": "Angle threshold: exhaustive float32 check of the folded constant, NaN rate, speed",
-            "command": command,
-            "lines": [
-                (f"Every float32 in [-1, 1] ({ex['floats_tested']} values{'' if ex['stride'] == 1 else ', strided'}), "
-                f"{len(ex['thresholds'])} thresholds from 0.5° to 179°, glibc acosf:"),
-                (f"  naive `acosf(x) < T` vs `x > C` with C = cos(T) rounded to nearest float: up to {worst_near} "
-                f"floats disagree per T ({', '.join(str(r['naive_vs_nearest']) for r in ex['thresholds'])})"),
-                (f"  vs C rounded toward the safe side (as notrig writes it): up to {worst_safe} "
-                f"({', '.join(str(r['naive_vs_safe']) for r in ex['thresholds'])})"),
-                f"  the rewrite vs the exact test x > cos(T) (60 digits): {worst_exact} disagreements",
-                (f"Nearly parallel normalized float32 pairs (angle 1e-7..1e-3 rad, {nan['pairs']} pairs): dot > 1 "
-                f"(acos NaN, the naive test false) for {100 * nan['dot_above_1_div']:.1f}% with v/|v|, "
-                f"{100 * nan['dot_above_1_mul']:.1f}% with v*(1/|v|)"),
-                f"Speed naive/rewrite, g++ -O2: {sp['NT301']['float32']:.1f}× (float32), {sp['NT301']['float64']:.1f}× (float64)",
-            ],
+            "command": command, "lines": nt301_lines,
             "data": {"exhaustive": ex, "nan_rate": nan, "speed": sp["NT301"]},
         },
         {
             "rule": "NT302", "title": "Angle between vectors: error in rad, acos forms vs atan2(|a×b|, a·b)",
             "command": command,
             "lines": [
-                f"{acc['samples']} pairs per region; truth: atan2 in long double of the rounded inputs",
-                (f"near 0 (1e-8..1e-2 rad), |a|,|b| in [0.5, 2]: float32 max naive {fig('near_0/unit', 'float32', 'naive')}, "
-                f"clamped unit {fig('near_0/unit', 'float32', 'clamped_unit')}, rewrite {fig('near_0/unit', 'float32', 'rewrite')}, "
-                f"rewrite on normalized {fig('near_0/unit', 'float32', 'rewrite_unit')}; float64 naive "
-                f"{fig('near_0/unit', 'float64', 'naive')}, rewrite {fig('near_0/unit', 'float64', 'rewrite')}"),
+                f"{acc['samples']} pairs per region; truth: the angle of the rounded inputs in long double",
+                (f"near 0 (1e-8..1e-2 rad), |a|, |b| in [0.5, 2]: float32 max naive {fig('near_0/unit', 'float32', 'naive')}, "
+                 f"clamped normalized {fig('near_0/unit', 'float32', 'clamped_unit')}, rewrite {fig('near_0/unit', 'float32', 'rewrite')}, "
+                 f"rewrite on the normalized vectors {fig('near_0/unit', 'float32', 'rewrite_unit')}; float64 naive "
+                 f"{fig('near_0/unit', 'float64', 'naive')}, rewrite {fig('near_0/unit', 'float64', 'rewrite')}"),
                 (f"near π: float32 max naive {fig('near_pi/unit', 'float32', 'naive')}, rewrite {fig('near_pi/unit', 'float32', 'rewrite')}; "
-                f"float64 naive {fig('near_pi/unit', 'float64', 'naive')}, rewrite {fig('near_pi/unit', 'float64', 'rewrite')}"),
-                (f"uniform: float32 max naive {fig('uniform/unit', 'float32', 'naive')} (mean {fig('uniform/unit', 'float32', 'naive', 'mean')}), "
-                f"rewrite {fig('uniform/unit', 'float32', 'rewrite')} (mean {fig('uniform/unit', 'float32', 'rewrite', 'mean')})"),
-                (f"magnitudes 1e10..1e18 (|a||b| past 1.8e19): float32 max naive {fig('uniform/huge', 'float32', 'naive')}, "
-                f"rewrite on raw vectors {fig('uniform/huge', 'float32', 'rewrite')} (the cross product overflows: why the "
-                f"ratio form is unsafe), rewrite on normalized {fig('uniform/huge', 'float32', 'rewrite_unit')}"),
-                f"Speed naive/rewrite, g++ -O2: {sp['NT302']['float32']:.2f}× (float32), {sp['NT302']['float64']:.2f}× (float64)",
+                 f"float64 naive {fig('near_pi/unit', 'float64', 'naive')}, rewrite {fig('near_pi/unit', 'float64', 'rewrite')}"),
+                (f"uniform angle: float32 max naive {fig('uniform/unit', 'float32', 'naive')} (mean "
+                 f"{fig('uniform/unit', 'float32', 'naive', 'mean')}), rewrite {fig('uniform/unit', 'float32', 'rewrite')} "
+                 f"(mean {fig('uniform/unit', 'float32', 'rewrite', 'mean')}); float64 max naive "
+                 f"{fig('uniform/unit', 'float64', 'naive')}, rewrite {fig('uniform/unit', 'float64', 'rewrite')}"),
+                (f"|a|, |b| in 1e-12..1e12, uniform angle: float32 max naive {fig('uniform/wide', 'float32', 'naive')}, "
+                 f"rewrite {fig('uniform/wide', 'float32', 'rewrite')}, on normalized {fig('uniform/wide', 'float32', 'rewrite_unit')}"),
+                (f"|a|, |b| in 1e10..1e18 (|a||b| past 1.8e19): float32 max naive {fig('uniform/huge', 'float32', 'naive')}, "
+                 f"rewrite on the raw vectors {fig('uniform/huge', 'float32', 'rewrite')} (the cross product overflows: why "
+                 f"the ratio form is unsafe), on the normalized vectors {fig('uniform/huge', 'float32', 'rewrite_unit')}"),
+                (f"Speed naive/rewrite, g++ -O2, medians of {sp['rounds']} interleaved rounds: "
+                 f"{sp['NT302']['float32']:.2f}× (float32), {sp['NT302']['float64']:.2f}× (float64)"),
             ],
             "data": {"accuracy": acc, "speed": sp["NT302"]},
         },
         {
-            "rule": "NT203", "title": "Rotation from atan2: speed of the hand-rolled rotation by atan2(d) + 0.5",
+            "rule": "NT203", "title": "Rotation from atan2: x' of p turned by atan2(d) + 0.5, accuracy and speed",
             "command": command,
             "lines": [
-                (f"Speed naive/rewrite, g++ -O2 (atan2, cos, sin vs hypot and a constant unit complex number): "
-                f"{sp['NT203']['float32']:.1f}× (float32), {sp['NT203']['float64']:.1f}× (float64)"),
-                ("Accuracy: the fixtures' before/after runs (verify/execute.py, RUN_BOUNDS) compare the two forms "
-                "against the long double original."),
+                (f"{rot['samples']} inputs, |p| = 1, |d| in 1e-3..1e3, absolute error of x' against long double: "
+                 f"d uniform: float32 max naive {rfig('uniform', 'float32', 'naive')} (mean "
+                 f"{rfig('uniform', 'float32', 'naive', 'mean')}), rewrite {rfig('uniform', 'float32', 'rewrite')} "
+                 f"(mean {rfig('uniform', 'float32', 'rewrite', 'mean')}); float64 naive {rfig('uniform', 'float64', 'naive')}, "
+                 f"rewrite {rfig('uniform', 'float64', 'rewrite')}"),
+                (f"d within 1e-3 rad of -x (angle near ±π): float32 max naive {rfig('near_pi', 'float32', 'naive')}, "
+                 f"rewrite {rfig('near_pi', 'float32', 'rewrite')}; float64 naive {rfig('near_pi', 'float64', 'naive')}, "
+                 f"rewrite {rfig('near_pi', 'float64', 'rewrite')}"),
+                (f"Speed naive/rewrite, g++ -O2 (atan2, cos, sin vs hypot and the constant unit complex number): "
+                 f"{sp['NT203']['float32']:.1f}× (float32), {sp['NT203']['float64']:.1f}× (float64)"),
             ],
-            "data": {"speed": sp["NT203"]},
+            "data": {"accuracy": rot, "speed": sp["NT203"]},
         },
         {
             "rule": "NT204", "title": "Euler angles from a direction: display-only",
             "command": command,
             "lines": [("Display-only, nothing measured: the replacement basis depends on the code's forward/up axes, "
-                      "rotation order and handedness, which notrig cannot read.")],
+                       "rotation order and handedness, which notrig cannot read.")],
             "data": {},
         },
         {
             "rule": "NT303", "title": "atan of a ratio: display-only",
             "command": command,
             "lines": [("Display-only, nothing measured: atan2(y, x) differs from atan(y / x) by π for x < 0, so the "
-                      "suggestion changes the result by design.")],
+                       "suggestion changes the result by design.")],
             "data": {},
         },
     ]
@@ -365,7 +455,8 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         data = {"nt301": nt301_exhaustive(work, args.quick), "nan": nt301_nan(work, args.quick),
-                "nt302": nt302_accuracy(work, args.quick), "speed": speed(work, args.quick)}
+                "nt302": nt302_accuracy(work, args.quick), "nt203": nt203_accuracy(work, args.quick),
+                "speed": speed(work, args.quick)}
     command = "bench/angles.py" + (" --quick" if args.quick else "") + (f" --json {args.json}" if args.json else "")
     out = studies(data, command)
     for study in out:

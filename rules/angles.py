@@ -531,8 +531,8 @@ class AngleBetweenAcos(Rule):
     the dot alone costs about sqrt(2·eps) of angle — 6.9e-4 rad in float32 (catalog; measured
     by bench/angles.py) for vectors that are nearly parallel, and NaN when the dot rounds past
     1 (hence the clamps). `atan2(|a×b|, a·b)` is accurate at every angle (5e-8 rad near 0 in
-    float32), needs no normalize and no clamp. It is an accuracy rule: it runs at about 0.76×
-    the speed of the acos form.
+    float32), needs no normalize and no clamp. It is an accuracy rule: it runs at 0.73× the
+    speed of the acos form in float32 and 1.0× in float64 (g++ -O2; the catalog says 0.76×).
 
     ## Example
     ```cpp
