@@ -84,3 +84,25 @@ float x(float px, float py, float dx, float dy) { float a = atan2f(dy, dx) + 0.5
     assert finding["code"] == "NT203"
     text = json.dumps(finding)
     assert "0.87758255f" in text and "0.47942555f" in text  # cos 0.5, sin 0.5 in float
+
+
+def test_two_rotations_in_one_function_get_their_own_locals(tmp_path: Path) -> None:
+    code = """#version 450
+layout(local_size_x = 1) in;
+const float K = 1.0;
+vec2 two(vec2 d, vec2 e, vec2 p)
+{
+    float a = atan(d.y, d.x);
+    float b = atan(e.y, e.x) + 0.5;
+    return mat2(cos(a), sin(a), -sin(a), cos(a)) * p + mat2(cos(b), sin(b), -sin(b), cos(b)) * p;
+}
+void main() {}
+"""
+    path = tmp_path / "two.comp"
+    path.write_text(code)
+    subprocess.run([*notrig_command(), "check", "-q", "--no-cache", "--fix", "--unsafe-fixes", "--exit-zero", str(path)],
+                   check=True, capture_output=True, timeout=60)
+    fixed = path.read_text()
+    assert "vec2 dir = normalize(d);" in fixed
+    assert "vec2 dir1 = normalize(vec2(0.87758255 * e.x - 0.47942555 * e.y, 0.47942555 * e.x + 0.87758255 * e.y));" in fixed
+    assert "atan" not in fixed
