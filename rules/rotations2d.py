@@ -120,8 +120,9 @@ class RotationFromAtan2(Rule):
     The matrix and glm::rotate get a local `dir` (a fresh name) declared before the statement;
     the reference library's `rotation_from_direction(d)` builds the same matrix, but inline code
     needs nothing the file does not have. Measured (bench/angles.py): 7.6× faster than
-    atan2/cos/sin at g++ -O2 for the hand-rolled form (float32), and as accurate (2e-7 vs
-    2.8e-7 max absolute error, float32).
+    atan2/cos/sin at g++ -O2 for the hand-rolled form (float32; 4.5× float64), and about as
+    accurate (max absolute error in float32: 2.0e-7 vs 2.8e-7 for d uniform, 2.0e-7 vs 1.8e-7
+    near ±π; float64 4.1e-16 vs 3.3e-16: hypot and the division add their roundings).
 
     ## Fix safety
     Unsafe: at d = 0, atan2(0, 0) = 0 makes the original the identity (or the constant
