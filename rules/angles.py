@@ -26,7 +26,6 @@ from notrig.linter.syntax import (
     PREC_ASSIGN,
     binary_operator,
     callee,
-    nodes_of_types,
     number_value,
     precedence,
     required_precedence,
@@ -266,11 +265,31 @@ _PI_F32_UP = 3.1415927410125732  # float32(π), just above π: acosf(-1) returns
 _ANGLE_FORMS = ("acos($x)", "degrees(acos($x))")
 
 
+_MAX_CHAIN = 8  # locals holding the angle, followed from the acos to the comparison
+
+
 def comparisons(ctx: FileContext) -> Iterator[Node]:
-    for node in sorted(nodes_of_types(ctx.tree.language, ctx.root, frozenset({"binary_expression"})),
-                       key=lambda n: n.start_byte):
-        if binary_operator(node) in _COMPARISONS:
-            yield node
+    """The comparisons an acos can reach: its own consumer (through parentheses and
+    degrees()), or a read of the local it initializes, of the local that one initializes, ...
+    Found from the acos calls, so a file with thousands of other comparisons costs nothing."""
+    found: dict[int, Node] = {}
+    for call in ctx.calls("acos"):
+        pending = [(call, 0)]
+        while pending:
+            node, depth = pending.pop()
+            node, parent = _outside_parens(node)
+            while parent is not None and parent.type == "argument_list" and parent.parent is not None and \
+                    ctx.matcher.callee(parent.parent).name == "degrees":
+                node, parent = _outside_parens(parent.parent)
+            if parent is None:
+                continue
+            if parent.type == "binary_expression" and binary_operator(parent) in _COMPARISONS:
+                found[parent.id] = parent
+            elif parent.type == "init_declarator" and depth < _MAX_CHAIN:
+                var = declared_variable(ctx, parent.child_by_field_name("declarator"))
+                if var is not None:
+                    pending += [(read, depth + 1) for read in var.reads]
+    yield from sorted(found.values(), key=lambda n: n.start_byte)
 
 
 @dataclass
@@ -571,10 +590,11 @@ class AngleBetweenAcos(Rule):
     needs = (b"acos",)
 
     def check(self, ctx: FileContext) -> Iterator[Finding]:
-        for node in ctx.calls(None):
-            finding = self._glm_angle(ctx, node)
-            if finding is not None:
-                yield finding
+        if b"angle" in ctx.src:  # glm::angle: the other calls need not be looked at
+            for node in ctx.calls(None):
+                finding = self._glm_angle(ctx, node)
+                if finding is not None:
+                    yield finding
         for node in ctx.calls("acos"):
             for pattern, form in _BETWEEN:
                 m = ctx.match(pattern, node)
