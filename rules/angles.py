@@ -374,7 +374,8 @@ class AngleThreshold(Rule):
     exact test everywhere. glibc's acosf test itself differs from the exact one at 0–3 floats per
     T (its result rounds onto T), so the rewrite differs from the original there, by being
     right; at T = float(π/2), just above π/2, acosf(d) rounds to T for every |d| < 4.4e-8, so
-    the original says false for all those tiny d where acos(d) < T holds.
+    the original says false for all those tiny d where acos(d) < T holds. With `degrees()`
+    the original also rounds acos(d)·180/π, which can move its boundary by a float or so.
 
     ## Fix safety
     Safe when T is a constant in [0, π] and the operand is clamped to [-1, 1] or is a dot of
