@@ -26,6 +26,7 @@ from notrig.linter.syntax import (
     PREC_ASSIGN,
     binary_operator,
     callee,
+    iter_descendants,
     number_value,
     precedence,
     required_precedence,
@@ -229,8 +230,6 @@ def precision_of(ctx: FileContext, spelling: Spelling, operand: Node) -> str:
 
 
 def _reads_float(ctx: FileContext, node: Node) -> bool:
-    from notrig.linter.syntax import iter_descendants
-
     for sub in iter_descendants(node):
         if sub.type == "identifier":
             var = ctx.facts.variable_of(sub)
@@ -317,8 +316,6 @@ def _threshold(ctx: FileContext, node: Node) -> Threshold | None:
 
 def _mentions_acos(ctx: FileContext, node: Node) -> bool:
     node = ctx.matcher.resolved(node)
-    from notrig.linter.syntax import iter_descendants
-
     return any(sub.type == "call_expression" and ctx.matcher.callee(sub).name == "acos" for sub in iter_descendants(node))
 
 

@@ -16,6 +16,7 @@ from notrig.linter.syntax import (
     callee,
     iter_descendants,
     precedence,
+    required_precedence,
     strip_parens,
     text,
 )
@@ -370,8 +371,6 @@ def combo(ctx: FileContext, a: float, x: str, b: float, y: str, precision: str) 
 
 
 def _required(node: Node) -> int:
-    from notrig.linter.syntax import required_precedence
-
     return required_precedence(node)
 
 
