@@ -57,9 +57,11 @@ RUN_BOUNDS = {"NT101": 4.0, "NT102": 8.0, "NT103": 8.0, "NT104": 4.0}  # C, C++,
 #   catalog's 6.9e-4 rad (k = 4) is 5.8e3 float eps. Measured 4.07e3 (cpp planar, cuda between).
 # - NT203: turned by the angle of d near +-pi, sin(atan2(d)) keeps only the absolute error of
 #   the rounded angle (ulp(pi) = 2.4e-7), which |p| (up to 1e3 in the sample) multiplies in
-#   R*p; the rewrite is closer to the exact value (checked at a worst point: 0.33447596 exact
-#   and rewritten, 0.33455247 original). Measured 968 eps (cpp turn).
-RUN_BOUNDS.update({"NT203": 2048.0, "NT301": 1.0, "NT302": 8192.0})
+#   the rotated vector. Measured 89.4 eps (c turned_y, against long double); cpp/nt203.cpp has
+#   no long double build (its glm headers do not widen) and is judged by the angle scale:
+#   3.75 eps there, 968 eps plain (checked at that worst point: 0.33447596 exact and
+#   rewritten, 0.33455247 original, so the difference is the original's error).
+RUN_BOUNDS.update({"NT203": 256.0, "NT301": 1.0, "NT302": 8192.0})
 # On llvmpipe the original is far from exact by itself: Mesa's acos/asin/atan are
 # approximations good to about 1e-4 relative, and no wider type has trig functions there to
 # show where the exact answer lies, so these bounds are what that error makes necessary.
