@@ -376,6 +376,8 @@ class FunctionFacts:
         fn = call.child_by_field_name("function")
         if info.constructor:
             return []
+        if fn is not None and fn.type == "template_function" and info.raw == "static_cast" and "&" not in text(fn):
+            return []  # a cast to a value type reads its operand
         if fn is not None and fn.type == "field_expression":
             if info.name is not None:
                 return []

@@ -300,6 +300,7 @@ def spell(name: str, like: Spelling, dialect: Dialect) -> str | None:
 
 # --- purity -----------------------------------------------------------------------------------
 
+_SCALAR_CONVERSIONS = frozenset({"float", "double", "int", "uint", "half", "bool"})
 _IMPURE_TYPES = frozenset({"assignment_expression", "update_expression", "comma_expression"})
 # Value types whose constructors compute nothing but their components (`glm::vec3(x, y, z)`,
 # `float2(a, b)`, `Eigen::Vector3f(...)`, CUDA's `make_float3`).
@@ -347,6 +348,11 @@ def is_pure(node: Node, dialect: Dialect) -> bool:
             info = callee(sub, dialect)
             if info.constructor or VALUE_TYPE.match(info.raw):
                 continue
+            fn = sub.child_by_field_name("function")
+            if info.raw == "static_cast" and fn is not None and "&" not in text(fn):
+                continue  # a cast to a value type
+            if info.raw in _SCALAR_CONVERSIONS:
+                continue  # GLSL's and HLSL's `float(i)`
             if info.name is None or info.name not in PURE:
                 return False
     return True

@@ -1,0 +1,884 @@
+"""NT401: sin/cos of a phase that advances by a fixed step each time round a loop.
+
+The loop analysis: a phase is affine in an induction variable of the loop (the `for`
+counter, or a variable the body advances once per iteration by a loop-invariant step), seen
+through locals assigned once per iteration; everything else it reads is loop-invariant. Then
+(sin, cos) of the next iteration is (sin, cos) of this one rotated by the fixed step, which
+costs four multiplications instead of two transcendental calls.
+
+The drift figures in the messages come from rules/studies/loops.json (bench/loops.py, which
+measures the fix as notrig writes it): nothing here is a hand-copied number.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from typing import Iterator
+
+from tree_sitter import Node
+
+from notrig.linter.dataflow import FunctionFacts, Loop, Variable
+from notrig.linter.fixes import Applicability, DeadDeclaration, Edit, Fix, declaration_removal
+from notrig.linter.rule import FileContext, Finding, Rule
+from notrig.linter.syntax import binary_operator, callee, is_pure, iter_descendants, number_value, spell, strip_parens, text
+
+from .measurements import studies_of
+
+CODE = "NT401"
+_REASON = ("an accumulated error in a loop: the rotated (sin, cos) drifts from the exact values "
+           "with every step; re-seeding from sin/cos every K iterations bounds the drift")
+_INT_TYPE = re.compile(r"\b(?:int|unsigned|signed|long|short|char|uint|u?int\d+_t|size_t|ptrdiff_t)\b")
+_FLOAT_CAST = re.compile(r"^(?:float|double|long double|half)$")
+_STATIC_FLOAT = re.compile(r"^static_cast<\s*(?:float|double|long double)\s*>$")
+_DOUBLE_NAMES = re.compile(r"^M_\w+$")  # <math.h>'s constants are double
+
+
+# --- the measured drift (rules/studies/loops.json) --------------------------------------
+
+
+def drift_study() -> dict:
+    """The `data` of the drift study: {"drift": {"float": {"64": eps, ...}, "double": ...},
+    "reseed": {"float": {"16": {"64": eps, ...}, ...}, ...}}; {} when not measured yet."""
+    for study in studies_of(CODE):
+        if "drift" in study.get("data", {}):
+            return study["data"]
+    return {}
+
+
+def drift_for(iterations: int, precision: str) -> tuple[int, float] | None:
+    """(N, eps): the measured worst drift without re-seeding for the smallest measured loop
+    length N >= `iterations` (drift grows with the length, so that bounds it); None when
+    the loop is longer than anything measured."""
+    table = drift_study().get("drift", {}).get(precision, {})
+    worst = 0.0
+    for n in sorted(int(n) for n in table):
+        worst = max(worst, float(table[str(n)]))  # not quite monotonic: keep the worst so far
+        if n >= iterations:
+            return n, worst
+    return None
+
+
+def reseeded_drift(every: int, precision: str) -> tuple[int, float] | None:
+    """(K', eps): the worst drift over every measured length when re-seeding every K' >= K
+    iterations (the smallest measured one), None when no such K' was measured."""
+    table = drift_study().get("reseed", {}).get(precision, {})
+    for k in sorted(int(k) for k in table):
+        if k >= every:
+            return k, max(float(v) for v in table[str(k)].values())
+    return None
+
+
+def _eps(value: float) -> str:
+    return f"{value:.2g}" if value < 10 else f"{value:.0f}"
+
+
+# --- affine phases ------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Induction:
+    """A variable that advances by a loop-invariant `delta` once per iteration."""
+
+    variable: Variable
+    delta: str  # the advance per iteration, as code: "1", "-1", "dt", "-(dt)"
+    in_update: bool  # the `for` counter (advanced after the body) or a body statement
+    position: int  # byte offset of the advancing statement in the body (in_update: end of body)
+    start: Node | None = None  # the `for` counter's initial value
+    delta_value: float | None = None
+
+
+@dataclass(frozen=True)
+class Affine:
+    """coef * var + offset; var None means loop-invariant (coef is then None). Texts are code,
+    None meaning zero."""
+
+    var: Variable | None
+    coef: str | None
+    offset: str | None
+
+
+_ATOM = re.compile(r"^(?:[\w.:]+|[\w:]+\([^()]*\)|\([^()]*\))$")
+
+
+def _paren(code: str) -> str:
+    return code if _ATOM.match(code) else f"({code})"
+
+
+def _mul(a: str | None, b: str) -> str | None:
+    if a is None:
+        return None
+    return b if a == "1" else f"{_paren(a)} * {_paren(b)}"
+
+
+def _div(a: str | None, b: str) -> str | None:
+    return None if a is None else f"{_paren(a)} / {_paren(b)}"
+
+
+def _add(a: str | None, b: str | None, op: str) -> str | None:
+    if b is None:
+        return a
+    if a is None:
+        return b if op == "+" else f"-{_paren(b)}"
+    return f"{a} {op} {_paren(b) if op == '-' else b}"
+
+
+def _neg(a: str | None) -> str | None:
+    return None if a is None else f"-{_paren(a)}"
+
+
+class _Analysis:
+    """One loop of one function: its induction variables and the phases affine in them."""
+
+    def __init__(self, ctx: FileContext, facts: FunctionFacts, loop: Loop) -> None:
+        self.ctx = ctx
+        self.facts = facts
+        self.loop = loop
+        self.inductions: dict[int, Induction] = {}  # keyed by id(Variable)
+        self._find_inductions()
+
+    # -- induction variables -------------------------------------------------------------
+
+    def _writes_in(self, var: Variable, region: Node, skip: tuple[Node | None, ...] = ()) -> int:
+        count = 0
+        for node, v in self.facts.write_sites:
+            if v is not var or not (region.start_byte <= node.start_byte < region.end_byte):
+                continue
+            if any(s is not None and s.start_byte <= node.start_byte < s.end_byte for s in skip):
+                continue
+            count += 1
+        return count
+
+    def _advance(self, expr: Node) -> tuple[Node, str, float | None] | None:
+        """`v++`, `--v`, `v += s`, `v -= s`, `v = v + s`: (the identifier, delta, its value)."""
+        expr = strip_parens(expr)
+        if expr.type == "update_expression":
+            arg = expr.child_by_field_name("argument")
+            op = text(expr.child_by_field_name("operator")) if expr.child_by_field_name("operator") else text(expr).replace(text(arg), "") if arg else ""
+            if arg is None or arg.type != "identifier":
+                return None
+            return (arg, "1", 1.0) if "++" in op else (arg, "-1", -1.0)
+        if expr.type != "assignment_expression":
+            return None
+        left, right = expr.child_by_field_name("left"), expr.child_by_field_name("right")
+        op = text(expr.child_by_field_name("operator"))
+        if left is None or right is None or left.type != "identifier":
+            return None
+        if op in ("+=", "-="):
+            step = right
+        elif op == "=":
+            right = strip_parens(right)
+            if right.type != "binary_expression" or binary_operator(right) not in ("+", "-"):
+                return None
+            first = right.child_by_field_name("left")
+            if first is None or strip_parens(first).type != "identifier" or text(strip_parens(first)) != text(left):
+                return None
+            op = binary_operator(right) + "="
+            step = right.child_by_field_name("right")
+        else:
+            return None
+        if step is None or not self.facts.invariant_in(step, self.loop.node):
+            return None
+        value = number_value(step)
+        if op == "-=":
+            return left, f"-{_paren(text(step))}", -value if value is not None else None
+        return left, text(step), value
+
+    def _find_inductions(self) -> None:
+        loop, body = self.loop, self.loop.body
+        if body is None:
+            return
+        if loop.node.type == "for_statement":
+            update = loop.node.child_by_field_name("update")
+            found = self._advance(update) if update is not None else None
+            if found is not None:
+                ident, delta, value = found
+                var = self.facts.resolve(ident)
+                init = loop.node.child_by_field_name("initializer")
+                if var is not None and self._writes_in(var, loop.node, (init, update)) == 0:
+                    start = loop.start if loop.counter == var.name else None
+                    self.inductions[id(var)] = Induction(var, delta, True, body.end_byte, start, value)
+        if body.type != "compound_statement":
+            return
+        for stmt in body.named_children:
+            if stmt.type != "expression_statement" or not stmt.named_children:
+                continue
+            found = self._advance(stmt.named_children[0])
+            if found is None:
+                continue
+            ident, delta, value = found
+            var = self.facts.resolve(ident) or self.facts.file.globals.get(text(ident))
+            if var is None or id(var) in self.inductions or loop.node.start_byte <= var.node.start_byte < loop.node.end_byte:
+                continue
+            if self._writes_in(var, loop.node) == 1:
+                self.inductions[id(var)] = Induction(var, delta, False, stmt.start_byte, None, value)
+
+    # -- affine expressions --------------------------------------------------------------
+
+    def _inside(self, var: Variable) -> bool:
+        return self.loop.node.start_byte <= var.node.start_byte < self.loop.node.end_byte
+
+    def affine(self, node: Node) -> Affine | None:
+        node = strip_parens(node)
+        kind = node.type
+        if kind == "identifier":
+            var = self.facts.resolve(node) or self.facts.file.globals.get(text(node))
+            if var is None:
+                return Affine(None, None, text(node))
+            if id(var) in self.inductions:
+                return Affine(var, "1", None)
+            if self._inside(var):
+                value = self.see_local(node)
+                return self.affine(value) if value is not None else None
+            if self.facts.written_within(var, self.loop.node):
+                return None
+            return Affine(None, None, text(node))
+        if kind == "number_literal":
+            return Affine(None, None, text(node))
+        if kind == "unary_expression" and binary_operator(node) in ("-", "+"):
+            inner = self.affine(node.child_by_field_name("argument"))
+            if inner is None or binary_operator(node) == "+":
+                return inner
+            return Affine(inner.var, _neg(inner.coef), _neg(inner.offset))
+        if kind == "cast_expression":
+            kind_text = text(node.child_by_field_name("type")) if node.child_by_field_name("type") else ""
+            if not _FLOAT_CAST.match(kind_text.strip()):
+                return self._invariant(node)
+            return self.affine(node.child_by_field_name("value"))
+        if kind == "call_expression":
+            info = callee(node, self.ctx.dialect)
+            if len(info.args) == 1 and (_FLOAT_CAST.match(info.raw) or _STATIC_FLOAT.match(text(node.child_by_field_name("function")))):
+                return self.affine(info.args[0])
+            return self._invariant(node)
+        if kind == "binary_expression":
+            return self._binary(node)
+        return self._invariant(node)
+
+    def see_local(self, ident: Node) -> Node | None:
+        """The initializer of a local declared inside the loop (so assigned once per
+        iteration), when it still holds at `ident`: never written, pure, and nothing it reads
+        is written between the declaration and the use (an induction variable advanced by
+        the `for` update is not)."""
+        var = self.facts.resolve(ident)
+        if var is None or not self._inside(var) or var.kind != "local" or var.value is None:
+            return None
+        if var.written or var.is_static or not is_pure(var.value, self.ctx.dialect):
+            return None
+        if var.value.start_byte <= ident.start_byte < var.value.end_byte:
+            return None
+        for sub in iter_descendants(var.value):
+            if sub.type != "identifier":
+                continue
+            read = self.facts.resolve(sub)
+            if read is None:
+                continue
+            if self.facts._resolve_at(text(sub), ident.start_byte) is not read:
+                return None  # shadowed at the use
+            for node, v in self.facts.write_sites:
+                if v is read and var.node.start_byte <= node.start_byte < ident.start_byte:
+                    return None
+        return var.value
+
+    def _invariant(self, node: Node) -> Affine | None:
+        if self.facts.invariant_in(node, self.loop.node):
+            return Affine(None, None, self.render(node))
+        return None
+
+    def _binary(self, node: Node) -> Affine | None:
+        op = binary_operator(node)
+        left_node, right_node = node.child_by_field_name("left"), node.child_by_field_name("right")
+        if left_node is None or right_node is None:
+            return None
+        if op not in ("+", "-", "*", "/"):
+            return self._invariant(node)
+        left, right = self.affine(left_node), self.affine(right_node)
+        if left is None or right is None:
+            return None
+        if left.var is None and right.var is None:
+            return Affine(None, None, self.render(node))
+        if op in ("+", "-"):
+            if left.var is not None and right.var is not None and left.var is not right.var:
+                return None
+            var = left.var or right.var
+            coef = _add(left.coef, right.coef, op)
+            return Affine(var, coef, _add(left.offset, right.offset, op))
+        if op == "*":
+            if left.var is not None and right.var is not None:
+                return None
+            moving, fixed = (left, right_node) if left.var is not None else (right, left_node)
+            factor = self.render(fixed)
+            return Affine(moving.var, _mul(moving.coef, factor), _mul(moving.offset, factor))
+        # Division: by an invariant only, and never an integer division of the counter.
+        if right.var is not None or (self.is_integer(left_node) and self.is_integer(right_node)):
+            return None
+        divisor = self.render(right_node)
+        return Affine(left.var, _div(left.coef, divisor), _div(left.offset, divisor))
+
+    def is_integer(self, node: Node) -> bool:
+        """Whether an expression computes in integers (literals, integer variables, their
+        arithmetic), seen through the locals the phase goes through."""
+        node = strip_parens(node)
+        if node.type == "identifier":
+            var = self.facts.resolve(node) or self.facts.file.globals.get(text(node))
+            if var is not None and self._inside(var) and id(var) not in self.inductions:
+                value = self.see_local(node)
+                if value is not None:
+                    return self.is_integer(value)
+            return self.ctx.is_integer(node)
+        if node.type == "number_literal":
+            return self.ctx.is_integer(node)
+        if node.type == "binary_expression":
+            parts = [node.child_by_field_name("left"), node.child_by_field_name("right")]
+            return all(p is not None and self.is_integer(p) for p in parts)
+        if node.type == "unary_expression":
+            arg = node.child_by_field_name("argument")
+            return arg is not None and self.is_integer(arg)
+        return False
+
+    def render_phase(self, node: Node, substitute: dict[int, str] | None = None) -> str:
+        """`render` of a sin/cos argument: a bare local is written as its value, unparenthesized."""
+        bare = strip_parens(node)
+        if bare.type == "identifier":
+            value = self.see_local(bare)
+            if value is not None:
+                return self.render_phase(value, substitute)
+        return self.render(node, substitute)
+
+    def render(self, node: Node, substitute: dict[int, str] | None = None) -> str:
+        """The code of `node` with the locals it sees through inlined (parenthesized) and the
+        induction variables in `substitute` (keyed by id(Variable)) replaced."""
+        substitute = substitute or {}
+        out: list[str] = []
+        pos = node.start_byte
+        src = self.ctx.src
+        for sub in iter_descendants(node):
+            if sub.type != "identifier" or sub.start_byte < pos:
+                continue
+            var = self.facts.resolve(sub)
+            replacement = None
+            if var is not None and id(var) in substitute:
+                replacement = substitute[id(var)]
+            elif var is not None and self._inside(var) and id(var) not in self.inductions:
+                value = self.see_local(sub)
+                if value is not None:
+                    replacement = _paren(self.render(value, substitute))
+            if replacement is None:
+                continue
+            out.append(src[pos:sub.start_byte].decode("utf-8", "surrogateescape"))
+            out.append(replacement)
+            pos = sub.end_byte
+        out.append(src[pos:node.end_byte].decode("utf-8", "surrogateescape"))
+        return " ".join("".join(out).split())
+
+    # -- the loop as a whole ----------------------------------------------------------------
+
+    def iterations(self, induction: Induction) -> int | None:
+        """How many times the body runs, when the `for` loop's bounds are constants."""
+        if not induction.in_update or induction.start is None or induction.delta_value in (None, 0.0):
+            return None
+        start = self._constant(induction.start)
+        cond = self.loop.condition
+        if start is None or cond is None:
+            return None
+        cond = strip_parens(cond)
+        if cond.type != "binary_expression":
+            return None
+        left, right, op = cond.child_by_field_name("left"), cond.child_by_field_name("right"), binary_operator(cond)
+        if left is None or right is None:
+            return None
+        if strip_parens(right).type == "identifier" and text(strip_parens(right)) == induction.variable.name:
+            left, right = right, left
+            op = {"<": ">", ">": "<", "<=": ">=", ">=": "<="}.get(op, op)
+        if strip_parens(left).type != "identifier" or text(strip_parens(left)) != induction.variable.name:
+            return None
+        bound = self._constant(right)
+        delta = induction.delta_value
+        if bound is None or delta is None:
+            return None
+        span = {"<": bound - start, "<=": bound - start, "!=": bound - start, ">": start - bound, ">=": start - bound}.get(op)
+        if span is None:
+            return None
+        step = abs(delta)
+        if (op in ("<", "<=") and delta < 0) or (op in (">", ">=") and delta > 0):
+            return None
+        count = math.ceil(span / step - 1e-9) if op in ("<", ">", "!=") else math.floor(span / step + 1e-9) + 1
+        return max(count, 0)
+
+    def _constant(self, node: Node) -> float | None:
+        value = number_value(node)
+        if value is not None:
+            return value
+        node = strip_parens(node)
+        if node.type == "identifier":
+            seen = self.facts.file.see_through(node)
+            if seen is not None and (seen.variable.is_const or not seen.variable.written):
+                return number_value(seen.value)
+        return None
+
+    def skips_the_end(self) -> bool:
+        """Whether a `continue` of this loop, or a `goto`, could skip the end of the body."""
+        body = self.loop.body
+        if body is None:
+            return True
+        for sub in iter_descendants(self.facts.function):
+            if sub.type == "goto_statement":
+                return True
+            if sub.type == "continue_statement" and body.start_byte <= sub.start_byte < body.end_byte:
+                owner = sub.parent
+                while owner is not None and owner.type not in ("for_statement", "while_statement", "do_statement", "for_range_loop"):
+                    owner = owner.parent
+                if owner is not None and owner.id == self.loop.node.id:
+                    return True
+        return False
+
+
+# --- one finding per sin/cos, one fix per (loop, phase) ---------------------------------
+
+
+@dataclass
+class _Group:
+    analysis: _Analysis
+    affine: Affine
+    induction: Induction
+    phase: Node  # the argument of the first call
+    calls: list[Node] = field(default_factory=list)
+
+
+class LoopPhaseTrig(Rule):
+    """## What it does
+    Finds `sin`/`cos` of a phase that advances by the same step each time round a loop: a
+    phase affine in the loop counter (`2*PI*i/n`, `k*i + c`, `time + i*dt`, also through
+    locals assigned once per iteration, and in the inner loop of a DFT, where `k*n*2π/N`
+    moves by `k*2π/N` per `n`) or an accumulator advanced once per iteration (`t += dt`).
+
+    ## Why is this bad?
+    Two transcendental calls per iteration compute what one rotation gives: with
+    a = cos(step), b = sin(step), the next (sin, cos) is (b·c + a·s, a·c − b·s), four
+    multiplications. The recurrence drifts, though: its error grows with the loop length
+    (the figures below, measured as notrig writes the fix), and in float32 cos(step) rounds
+    to exactly 1 for steps below 2.4e-4 (2π/N for N above about 2.6e4), so only re-seeding
+    keeps it close.
+
+    ## Example
+    ```c
+    for (int i = 0; i < n; i++) {
+        float t = 2.0f * PI * i / n;
+        x[i] = r * cosf(t);
+        y[i] = r * sinf(t);
+    }
+    ```
+
+    ## Use instead
+    ```c
+    float t_step_cos = cosf(2.0f * PI / n), t_step_sin = sinf(2.0f * PI / n);
+    float t_sin = 0.0f, t_cos = 1.0f;
+    int t_count = 0;
+    for (int i = 0; i < n; i++) {
+        x[i] = r * t_cos;
+        y[i] = r * t_sin;
+        if (++t_count == 64) {
+            t_count = 0;
+            t_sin = sinf(2.0f * PI * (i + 1) / n);
+            t_cos = cosf(2.0f * PI * (i + 1) / n);
+        } else {
+            float t_next = t_step_sin * t_cos + t_step_cos * t_sin;
+            t_cos = t_step_cos * t_cos - t_step_sin * t_sin;
+            t_sin = t_next;
+        }
+    }
+    ```
+
+    Quiet on loops known to run fewer than `loop-min-iterations` times (default 8), on
+    phases that do not move with the loop (`sin(time)`) or move with data (`sin(data[i])`),
+    on steps that vary, on a counter the body also writes, on an advance under a condition,
+    on loops a `continue` or `goto` could leave before the rotation at the end of the body,
+    and on a sin/cos whose value a nested loop consumes (its cost is already spread over the
+    inner loop, as for the step of a DFT's inner loop).
+
+    ## Fix safety
+    Unsafe: an accumulated error in a loop. The rotated values drift from the exact ones by
+    the figures below; the fix re-seeds from sin/cos every `loop-reseed-every` iterations
+    (default 64; 0 re-seeds never), which bounds the drift by the figure for that K.
+    """
+
+    code = CODE
+    name = "loop-phase-trig"
+    summary = "sin/cos of a phase advancing by a fixed step in a loop → one rotation per step"
+    needs = (b"sin", b"cos")
+    options = {"loop-min-iterations": (int, 8), "loop-reseed-every": (int, 64)}
+
+    def check(self, ctx: FileContext) -> Iterator[Finding]:
+        groups: dict[tuple[int, int, str], _Group] = {}
+        analyses: dict[int, _Analysis] = {}
+        for call in ctx.calls("sin", "cos"):
+            found = self._candidate(ctx, call, analyses)
+            if found is None:
+                continue
+            analysis, affine, induction = found
+            phase = callee(call, ctx.dialect).args[0]
+            key = (analysis.loop.node.id, id(induction.variable), analysis.render(phase).replace(" ", ""))
+            group = groups.setdefault(key, _Group(analysis, affine, induction, phase))
+            group.calls.append(call)
+        taken: dict[int, set[str]] = {}
+        for group in groups.values():
+            fix = self._fix(ctx, group, taken)
+            for call in group.calls:
+                yield ctx.finding(self, call, self._message(ctx, group, call), fix)
+
+    # -- finding -----------------------------------------------------------------------------
+
+    def _candidate(self, ctx: FileContext, call: Node,
+                   analyses: dict[int, _Analysis]) -> tuple[_Analysis, Affine, Induction] | None:
+        info = callee(call, ctx.dialect)
+        if len(info.args) != 1:
+            return None
+        facts = ctx.facts.facts_for(call)
+        if facts is None:
+            return None
+        loops = [loop for loop in facts.enclosing_loops(call)
+                 if loop.body is not None and loop.body.start_byte <= call.start_byte < loop.body.end_byte]
+        loops.sort(key=lambda loop: loop.node.start_byte, reverse=True)  # innermost first
+        for loop in loops:
+            analysis = analyses.get(loop.node.id)
+            if analysis is None:
+                analysis = analyses[loop.node.id] = _Analysis(ctx, facts, loop)
+            affine = analysis.affine(info.args[0])
+            if affine is None:
+                return None  # moves with data, or with a step that varies
+            if affine.var is None:
+                continue  # does not move in this loop: maybe in an outer one
+            if affine.coef is None or number_value_text(affine.coef) == 0:
+                return None
+            induction = analysis.inductions[id(affine.var)]
+            if analysis.skips_the_end() or self._amortized(ctx, facts, call, loop) or self._reseeds(facts, call, loop):
+                return None
+            count = analysis.iterations(induction)
+            if count is not None and count < int(ctx.option(self, "loop-min-iterations")):
+                return None
+            return analysis, affine, induction
+        return None
+
+    @staticmethod
+    def _target(call: Node) -> Node | None:
+        """The variable identifier a call's value is stored into (`float a = 2*cos(t)`,
+        `a = cos(t)`), through arithmetic around it."""
+        node = call
+        while node.parent is not None and node.parent.type in ("binary_expression", "parenthesized_expression",
+                                                               "unary_expression", "cast_expression"):
+            node = node.parent
+        parent = node.parent
+        if parent is None:
+            return None
+        if parent.type == "init_declarator":
+            return parent.child_by_field_name("declarator")
+        if parent.type == "assignment_expression" and text(parent.child_by_field_name("operator")) == "=":
+            left = parent.child_by_field_name("left")
+            return left if left is not None and left.type == "identifier" else None
+        return None
+
+    def _amortized(self, ctx: FileContext, facts: FunctionFacts, call: Node, loop: Loop) -> bool:
+        """Whether the value is consumed by a loop nested in `loop`: one call per run of the
+        inner loop (the step of a DFT's inner loop) costs little against the inner loop."""
+        target = self._target(call)
+        var = _variable_at(facts, target)
+        if var is None:
+            return False
+        for inner in facts.loops:
+            if inner.node.id == loop.node.id or not (loop.node.start_byte < inner.node.start_byte < loop.node.end_byte):
+                continue
+            if inner.node.start_byte <= call.start_byte < inner.node.end_byte:
+                continue
+            if any(inner.node.start_byte <= r.start_byte < inner.node.end_byte for r in var.reads):
+                return True
+        return False
+
+    def _reseeds(self, facts: FunctionFacts, call: Node, loop: Loop) -> bool:
+        """Whether the call re-seeds a recurrence: it is assigned to a variable that the loop
+        also writes elsewhere (the rotation notrig wrote, or one written by hand)."""
+        target = self._target(call)
+        if target is None or target.parent is None or target.parent.type != "assignment_expression":
+            return False
+        var = _variable_at(facts, target)
+        if var is None:
+            return False
+        sites = [n for n, v in facts.write_sites if v is var and loop.node.start_byte <= n.start_byte < loop.node.end_byte]
+        return len(sites) >= 2
+
+    # -- message -----------------------------------------------------------------------------
+
+    def _precision(self, ctx: FileContext, group: _Group) -> str:
+        """"float" or "double": the type sin/cos compute in at the call."""
+        info = callee(group.calls[0], ctx.dialect)
+        if not ctx.dialect.c_suffixes:
+            return "float"  # GLSL and HLSL: float built-ins
+        if info.spelling.suffix == "f":
+            return "float"
+        if info.spelling.suffix == "l":
+            return "long double"
+        if not ctx.dialect.references:
+            return "double"  # C's sin takes a double
+        return "double" if self._computes_in_double(ctx, group.analysis, group.phase) else "float"
+
+    def _computes_in_double(self, ctx: FileContext, analysis: _Analysis, node: Node) -> bool:
+        floating = False
+        for sub in iter_descendants(node):
+            if sub.type == "number_literal":
+                raw = text(sub).lower()
+                if any(c in raw for c in ".e") and not raw.startswith("0x"):
+                    if not raw.endswith("f"):
+                        return True
+                    floating = True
+            elif sub.type == "identifier":
+                if _DOUBLE_NAMES.match(text(sub)):
+                    return True
+                var = analysis.facts.resolve(sub) or analysis.facts.file.globals.get(text(sub))
+                if var is None:
+                    continue
+                if analysis._inside(var) and id(var) not in analysis.inductions:
+                    value = analysis.see_local(sub)
+                    if value is not None and self._computes_in_double(ctx, analysis, value):
+                        return True
+                if "double" in var.type_text:
+                    return True
+                if re.search(r"float|half", var.type_text):
+                    floating = True
+        return not floating  # integers alone: the double overload
+
+    def _message(self, ctx: FileContext, group: _Group, call_node: Node) -> str:
+        precision = self._precision(ctx, group)
+        measured = "float" if precision == "float" else "double"
+        label = "float32" if measured == "float" else "float64"
+        call = " ".join(text(call_node).split())
+        step = self._step(group)
+        head = (f"`{call}` in a loop: the phase advances by `{step}` each iteration; "
+                f"rotate (sin, cos) by that step instead of calling sin/cos")
+        count = group.analysis.iterations(group.induction)
+        every = int(ctx.option(self, "loop-reseed-every"))
+        if count is not None:
+            drift = drift_for(count, measured)
+            if drift is None:
+                longest = drift_for(0, measured)
+                drift_text = (f"the recurrence drifts beyond what was measured over {count} iterations"
+                              if longest is None else
+                              f"over {count} iterations the recurrence drifts more than the {_eps(self._longest(measured))} eps "
+                              f"measured at {self._longest_n(measured)} ({label})")
+            else:
+                n, eps = drift
+                drift_text = f"over {count} iterations the recurrence drifts up to {_eps(eps)} eps ({label}, measured at N = {n})"
+        else:
+            table = drift_study().get("drift", {}).get(measured, {})
+            if table:
+                figures = ", ".join(f"{_eps(float(table[n]))} at {n}" for n in sorted(table, key=int))
+                drift_text = f"the recurrence drifts with the loop length ({label}, eps: {figures}, measured)"
+            else:
+                drift_text = "the recurrence drifts with the loop length"
+        if every > 0:
+            bound = reseeded_drift(every, measured)
+            reseed = f"; the fix re-seeds from sin/cos every {every} iterations"
+            if bound is not None:
+                reseed += f" (within {_eps(bound[1])} eps, measured)"
+        else:
+            reseed = "; re-seeding is off (loop-reseed-every = 0)"
+        return f"{head} ({drift_text}{reseed})"
+
+    @staticmethod
+    def _longest_n(precision: str) -> int:
+        table = drift_study().get("drift", {}).get(precision, {})
+        return max(int(n) for n in table)
+
+    def _longest(self, precision: str) -> float:
+        return float(drift_study()["drift"][precision][str(self._longest_n(precision))])
+
+    # -- fix ---------------------------------------------------------------------------------
+
+    @staticmethod
+    def _step(group: _Group) -> str:
+        coef, delta = group.affine.coef or "0", group.induction.delta
+        if coef == "1":
+            return delta
+        if delta == "1":
+            return coef
+        if delta == "-1":
+            return f"-{_paren(coef)}"
+        return f"{_paren(coef)} * {_paren(delta)}"
+
+    def _names(self, ctx: FileContext, group: _Group, taken: dict[int, set[str]]) -> dict[str, str]:
+        phase = strip_parens(group.phase)
+        base = text(phase) if phase.type == "identifier" else "phase"
+        roles = ("sin", "cos", "step_sin", "step_cos", "next", "count")
+        # Unique in the function (and against file-level names, which it could shadow).
+        function = group.analysis.facts.function
+        scope = ctx.src[function.start_byte:function.end_byte]
+        taken = taken.setdefault(function.id, set())
+
+        for n in range(1, 100):
+            stem = base if n == 1 else f"{base}{n}"
+            names = {role: f"{stem}_{role}" for role in roles}
+            if not any(name in taken or name in ctx.facts.globals or re.search(rb"\b" + name.encode() + rb"\b", scope)
+                       for name in names.values()):
+                taken.update(names.values())
+                return names
+        raise RuntimeError("no free names")  # pragma: no cover - 99 clashing names
+
+    def _fix(self, ctx: FileContext, group: _Group, taken: dict[int, set[str]]) -> Fix | None:
+        analysis, loop = group.analysis, group.analysis.loop
+        body = loop.body
+        if body is None or body.type != "compound_statement" or ctx.statement_of(loop.node).id != loop.node.id:
+            return ctx.display_only("Rotate (sin, cos) once per iteration", "the loop's body is not a block directly inside a block")
+        induction, precision = group.induction, self._precision(ctx, group)
+        like = callee(group.calls[0], ctx.dialect).spelling
+        sin_name = spell("sin", like, ctx.dialect) or "sin"
+        cos_name = spell("cos", like, ctx.dialect) or "cos"
+        names = self._names(ctx, group, taken)
+        var_key = id(induction.variable)
+        step = self._step(group)
+        if analysis.is_integer(group.phase) and induction.delta in ("1", "-1") and (group.affine.coef or "").isdigit():
+            return ctx.display_only("Rotate (sin, cos) once per iteration", "the phase is an integer expression")
+        ftype = precision
+        lit = self._literal(ctx, precision)
+        # The phase where the loop first evaluates it, and at the next iteration from the end of the body.
+        if induction.in_update:
+            start = induction.start
+            if start is None or not analysis.facts.invariant_in(start, loop.node) and number_value(start) is None:
+                return ctx.display_only("Rotate (sin, cos) once per iteration", "the counter's start is not known before the loop")
+            if number_value(start) == 0:
+                first = group.affine.offset
+            else:
+                first = analysis.render_phase(group.phase, {var_key: _paren(text(start))})
+            nxt = analysis.render_phase(group.phase, {var_key: f"({induction.variable.name} + {induction.delta})"
+                                                if not induction.delta.startswith("-") else
+                                                f"({induction.variable.name} - {induction.delta[1:]})"})
+        else:
+            before_use = induction.position < group.calls[0].start_byte
+            advanced = (f"({induction.variable.name} + {induction.delta})" if not induction.delta.startswith("-")
+                        else f"({induction.variable.name} - {induction.delta[1:]})")
+            first = nxt = analysis.render_phase(group.phase, {var_key: advanced} if before_use else {})
+        if first is None:
+            seed = f"{ftype} {names['sin']} = {lit('0')}, {names['cos']} = {lit('1')};"
+        else:
+            seed = f"{ftype} {names['sin']} = {sin_name}({_bare(first)}), {names['cos']} = {cos_name}({_bare(first)});"
+        hoisted = [f"{ftype} {names['step_cos']} = {cos_name}({_bare(step)}), {names['step_sin']} = {sin_name}({_bare(step)});", seed]
+        every = int(ctx.option(self, "loop-reseed-every"))
+        count = analysis.iterations(induction)
+        if count is not None and count <= every:
+            every = 0  # the loop ends before the first re-seed
+        if every > 0:
+            hoisted.append(f"int {names['count']} = 0;")
+        edits = [ctx.insert_before_statement(loop.node, "\n".join(hoisted))]
+        for call in group.calls:
+            name = callee(call, ctx.dialect).name
+            edits.append(Edit(call.start_byte, call.end_byte, names["sin"] if name == "sin" else names["cos"]))
+        rotate = [
+            f"{ftype} {names['next']} = {names['step_sin']} * {names['cos']} + {names['step_cos']} * {names['sin']};",
+            f"{names['cos']} = {names['step_cos']} * {names['cos']} - {names['step_sin']} * {names['sin']};",
+            f"{names['sin']} = {names['next']};",
+        ]
+        if every > 0:
+            block = [f"if (++{names['count']} == {every}) {{",
+                     f"\t{names['count']} = 0;",
+                     f"\t{names['sin']} = {sin_name}({_bare(nxt)});",
+                     f"\t{names['cos']} = {cos_name}({_bare(nxt)});",
+                     "} else {", *("\t" + line for line in rotate), "}"]
+        else:
+            block = ["{", *("\t" + line for line in rotate), "}"]
+        edits.append(self._append_to_block(ctx, body, block))
+        dead = self._dead_locals(ctx, group)
+        return Fix(Applicability.UNSAFE, "Rotate (sin, cos) by the fixed step once per iteration", tuple(edits), tuple(dead), _REASON)
+
+    @staticmethod
+    def _literal(ctx: FileContext, precision: str):
+        suffix = "f" if precision == "float" and ctx.dialect.c_suffixes else "L" if precision == "long double" else ""
+        return lambda digit: f"{digit}.0{suffix}"
+
+    def _dead_locals(self, ctx: FileContext, group: _Group) -> list[DeadDeclaration]:
+        """Locals declared in the body that only fed the phase: they may go once every read
+        of them is rewritten (a read elsewhere keeps them)."""
+        analysis = group.analysis
+        dead: list[DeadDeclaration] = []
+        for call in group.calls:
+            for sub in iter_descendants(call):
+                if sub.type != "identifier":
+                    continue
+                var = analysis.facts.resolve(sub)
+                if var is None or not analysis._inside(var) or id(var) in analysis.inductions:
+                    continue
+                if analysis.see_local(sub) is None:
+                    continue
+                removal = declaration_removal(var, ctx.src, ctx.dialect)
+                if removal is not None and removal not in dead:
+                    dead.append(removal)
+                    dead.extend(self._chain(ctx, analysis, var.value))
+        return dead
+
+    def _chain(self, ctx: FileContext, analysis: _Analysis, value: Node | None) -> list[DeadDeclaration]:
+        found: list[DeadDeclaration] = []
+        if value is None:
+            return found
+        for sub in iter_descendants(value):
+            if sub.type != "identifier":
+                continue
+            var = analysis.facts.resolve(sub)
+            if var is None or not analysis._inside(var) or id(var) in analysis.inductions:
+                continue
+            removal = declaration_removal(var, ctx.src, ctx.dialect)
+            if removal is not None:
+                found.append(removal)
+                found.extend(self._chain(ctx, analysis, var.value))
+        return found
+
+    @staticmethod
+    def _append_to_block(ctx: FileContext, body: Node, lines: list[str]) -> Edit:
+        """An edit adding `lines` (tabs meaning one indent level) as the last statements of the
+        block `body`, indented like the block's statements."""
+        src = ctx.src
+        close = body.end_byte - 1
+        line_start = src.rfind(b"\n", 0, close) + 1
+        stmts = [c for c in body.named_children if c.type != "comment"] or list(body.named_children)
+        brace_indent = _indent_at(src, line_start)
+        if stmts:
+            first = stmts[0]
+            first_line = src.rfind(b"\n", 0, first.start_byte) + 1
+            indent = _indent_at(src, first_line) if src[first_line:first.start_byte].strip() == b"" else brace_indent + "    "
+        else:
+            indent = brace_indent + "    "
+        unit = indent[len(brace_indent):] if indent.startswith(brace_indent) and len(indent) > len(brace_indent) else "    "
+        expanded = [indent + line.replace("\t", unit) for line in lines]
+        if src[line_start:close].strip() == b"":
+            return Edit(line_start, line_start, "".join(line + "\n" for line in expanded))
+        return Edit(close, close, " " + " ".join(line.replace("\t", "").strip() for line in lines) + " ")
+
+
+def _bare(code: str) -> str:
+    """`(t + dt)` as a call's only argument needs no parentheses of its own."""
+    if not (code.startswith("(") and code.endswith(")")):
+        return code
+    depth = 0
+    for i, ch in enumerate(code):
+        depth += ch == "("
+        depth -= ch == ")"
+        if depth == 0 and i < len(code) - 1:
+            return code
+    return code[1:-1]
+
+
+def _variable_at(facts: FunctionFacts, ident: Node | None) -> Variable | None:
+    """The variable an identifier names, its own declarator included."""
+    if ident is None or ident.type != "identifier":
+        return None
+    own = next((v for v in facts.variables if v.node.id == ident.id), None)
+    return own or facts.resolve(ident)
+
+
+def _indent_at(src: bytes, line_start: int) -> str:
+    end = line_start
+    while end < len(src) and src[end:end + 1] in (b" ", b"\t"):
+        end += 1
+    return src[line_start:end].decode("utf-8", "surrogateescape")
+
+
+def number_value_text(code: str) -> float | None:
+    try:
+        return float(code.rstrip("fFlL"))
+    except ValueError:
+        return None
