@@ -112,6 +112,12 @@ static double now(void)
 
 static volatile double sink;
 
+/* A pure tone for the DFT (a function of its own, so no loop holds its cos). */
+static double tone(int j, int n)
+{
+    return cos(2.0 * PI_D * 5.0 * j / n + 0.25);
+}
+
 int main(int argc, char **argv)
 {
     const char *mode = argv[1], *kernel = argv[2];
@@ -123,7 +129,7 @@ int main(int argc, char **argv)
     unsigned state = 12345u;
     for (int j = 0; j < n; j++) {  /* a fixed pseudo-random signal in [-1, 1] */
         state = state * 1664525u + 1013904223u;
-        sd[j] = (state >> 8) / 8388608.0 - 1.0;
+        sd[j] = argc > 5 ? tone(j, n) : (state >> 8) / 8388608.0 - 1.0;
         sf[j] = (float)sd[j];
     }
     double start = now();
@@ -173,8 +179,9 @@ def build(workdir: Path, name: str, reseed: int | None) -> Path:
     return binary
 
 
-def outputs(binary: Path, kernel: str, n: int) -> tuple[np.ndarray, np.ndarray]:
-    raw = subprocess.run([str(binary), "drift", kernel, str(n)], capture_output=True, check=True).stdout
+def outputs(binary: Path, kernel: str, n: int, tone: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    extra = ["1", "tone"] if tone else []
+    raw = subprocess.run([str(binary), "drift", kernel, str(n), *extra], capture_output=True, check=True).stdout
     pairs = np.frombuffer(raw, dtype=np.float64).reshape(-1, 2)
     return pairs[:, 0].astype(np.longdouble), pairs[:, 1].astype(np.longdouble)
 
@@ -201,14 +208,19 @@ def signal(n: int) -> np.ndarray:
     return np.array(values, dtype=np.float64)
 
 
-def dft_error(binary: Path, precision: str, n: int, bins: int) -> float:
-    """Worst bin error against long double, in eps times sum |signal| (the scale of a bin)."""
-    re, im = outputs(binary, "dft_" + precision[0], n)
-    s = signal(n)
+def dft_error(binary: Path, precision: str, n: int, bins: int, tone: bool = False) -> float:
+    """Worst bin error against long double, in eps times sum |signal| (the scale of a bin).
+    `tone`: the signal is cos(2*pi*5*j/n + 0.25), whose errors add up instead of cancelling."""
+    re, im = outputs(binary, "dft_" + precision[0], n, tone)
+    pi = np.longdouble("3.14159265358979323846264338327950288")
+    if tone:
+        s = np.cos(2 * np.pi * 5.0 * np.arange(n) / n + 0.25)  # the program's double values, near enough
+        s = np.array([float(v) for v in s])
+    else:
+        s = signal(n)
     if precision == "float":
         s = s.astype(np.float32).astype(np.float64)
     s = s.astype(np.longdouble)
-    pi = np.longdouble("3.14159265358979323846264338327950288")
     j = np.arange(n, dtype=np.longdouble)
     worst = 0.0
     for k in range(bins):
@@ -240,6 +252,8 @@ def study(quick: bool) -> dict:
         reseed = {p: {str(k): {str(n): circle_error(fixed[k], p, n) for n in lengths} for k in RESEED} for p in EPS}
         dft = {p: {"naive": dft_error(naive, p, dft_n, DFT_BINS), "fixed": dft_error(fixed[0], p, dft_n, DFT_BINS),
                    "fixed_reseed64": dft_error(fixed[64], p, dft_n, DFT_BINS)} for p in EPS}
+        dft_tone = {p: {"naive": dft_error(naive, p, dft_n, DFT_BINS, True), "fixed": dft_error(fixed[0], p, dft_n, DFT_BINS, True),
+                        "fixed_reseed64": dft_error(fixed[64], p, dft_n, DFT_BINS, True)} for p in EPS}
         contenders = {"naive": naive, "fixed": fixed[0], "fixed_reseed64": fixed[64]}
         speed = {
             "circle_f 4096": timed(contenders, "circle_f", 4096, 20 if quick else 400, rounds),
@@ -252,7 +266,7 @@ def study(quick: bool) -> dict:
     # In float32, cos(2*pi/N) rounds to exactly 1 once (2*pi/N)^2/2 < 2^-25: N > 2*pi*2^12.
     stalls = int(np.ceil(2 * np.pi * 2**12))
     check = {str(n): bool(np.float32(np.cos(np.float32(2 * np.pi / n))) == np.float32(1)) for n in (16384, 25000, 26000, 65536)}
-    return {"lengths": list(lengths), "drift": drift, "naive_drift": naive_drift, "reseed": reseed, "dft": dft,
+    return {"lengths": list(lengths), "drift": drift, "naive_drift": naive_drift, "reseed": reseed, "dft": dft, "dft_tone": dft_tone,
             "speed": speed, "float32_step_cos_is_one_from": stalls, "float32_step_cos_is_one": check,
             "compiler": subprocess.run(["g++", "--version"], capture_output=True, text=True).stdout.splitlines()[0],
             "flags": "g++ -O2 -x c++", "quick": quick}
@@ -275,10 +289,15 @@ def lines_of(data: dict) -> list[str]:
         out.append(f"DFT {DFT_BINS} bins, {label[p]}: worst bin error / (eps * sum|x|): naive {d['naive']:.3g}, "
                    f"fixed {d['fixed']:.3g} ({d['fixed'] / d['naive']:.3g}x), re-seeding every 64 {d['fixed_reseed64']:.3g} "
                    f"({d['fixed_reseed64'] / d['naive']:.3g}x)")
+    for p in EPS:
+        d = data["dft_tone"][p]
+        out.append(f"DFT of a pure tone, {label[p]}: worst bin error / (eps * sum|x|): naive {d['naive']:.3g}, "
+                   f"fixed {d['fixed']:.3g} ({d['fixed'] / d['naive']:.3g}x), re-seeding every 64 {d['fixed_reseed64']:.3g} "
+                   f"({d['fixed_reseed64'] / d['naive']:.3g}x)")
     for name, t in data["speed"].items():
         out.append(f"speed {name} ({data['flags']}): naive/fixed {t['naive'] / t['fixed']:.2f}x, "
                    f"naive/fixed re-seeding every 64 {t['naive'] / t['fixed_reseed64']:.2f}x "
-                   f"(medians {t['naive'] * 1e6:.1f} / {t['fixed'] * 1e6:.1f} / {t['fixed_reseed64'] * 1e6:.1f} us)")
+                   f"(medians {t['naive'] * 1e9:.4g} / {t['fixed'] * 1e9:.4g} / {t['fixed_reseed64'] * 1e9:.4g} ns)")
     return out
 
 
