@@ -22,7 +22,7 @@ from tree_sitter import Node
 from notrig.linter.dataflow import FunctionFacts, Loop, Variable
 from notrig.linter.fixes import Applicability, DeadDeclaration, Edit, Fix, declaration_removal
 from notrig.linter.rule import FileContext, Finding, Rule
-from notrig.linter.syntax import binary_operator, callee, is_pure, iter_descendants, number_value, spell, strip_parens, text
+from notrig.linter.syntax import binary_operator, callee, is_pure, precedence, iter_descendants, number_value, spell, strip_parens, text
 
 from .measurements import studies_of
 
@@ -112,6 +112,20 @@ def _mul(a: str | None, b: str) -> str | None:
     return b if a == "1" else f"{_paren(a)} * {_paren(b)}"
 
 
+def _premul(factor: str, a: str | None) -> str | None:
+    if a is None:
+        return None
+    return factor if a == "1" else f"{factor} * {_paren(a)}"
+
+
+def _cast(affine: Affine | None, convert) -> Affine | None:
+    if affine is None or affine.var is None:
+        return affine
+    coef = affine.coef if affine.coef in (None, "1") else convert(affine.coef)
+    offset = None if affine.offset is None else convert(affine.offset)
+    return Affine(affine.var, coef, offset)
+
+
 def _div(a: str | None, b: str) -> str | None:
     return None if a is None else f"{_paren(a)} / {_paren(b)}"
 
@@ -155,8 +169,9 @@ class _Analysis:
         expr = strip_parens(expr)
         if expr.type == "update_expression":
             arg = expr.child_by_field_name("argument")
-            op = text(expr.child_by_field_name("operator")) if expr.child_by_field_name("operator") else text(expr).replace(text(arg), "") if arg else ""
-            if arg is None or arg.type != "identifier":
+            operator = expr.child_by_field_name("operator")
+            op = text(operator) if operator is not None else ""
+            if arg is None or arg.type != "identifier" or op not in ("++", "--"):
                 return None
             return (arg, "1", 1.0) if "++" in op else (arg, "-1", -1.0)
         if expr.type != "assignment_expression":
@@ -245,11 +260,19 @@ class _Analysis:
             kind_text = text(node.child_by_field_name("type")) if node.child_by_field_name("type") else ""
             if not _FLOAT_CAST.match(kind_text.strip()):
                 return self._invariant(node)
-            return self.affine(node.child_by_field_name("value"))
+            inner = self.affine(node.child_by_field_name("value"))
+            if inner is not None and inner.var is None:
+                return Affine(None, None, self.render(node))
+            return _cast(inner, lambda c: f"({kind_text.strip()}){_paren(c)}")
         if kind == "call_expression":
             info = callee(node, self.ctx.dialect)
-            if len(info.args) == 1 and (_FLOAT_CAST.match(info.raw) or _STATIC_FLOAT.match(text(node.child_by_field_name("function")))):
-                return self.affine(info.args[0])
+            function = " ".join(text(node.child_by_field_name("function")).split())
+            if len(info.args) == 1 and (_FLOAT_CAST.match(info.raw) or _STATIC_FLOAT.match(function)):
+                # The conversion stays on the parts, so integer parts still compute in floating point.
+                inner = self.affine(info.args[0])
+                if inner is not None and inner.var is None:
+                    return Affine(None, None, self.render(node))
+                return _cast(inner, lambda c: f"{function}({c})")
             return self._invariant(node)
         if kind == "binary_expression":
             return self._binary(node)
@@ -306,9 +329,14 @@ class _Analysis:
         if op == "*":
             if left.var is not None and right.var is not None:
                 return None
-            moving, fixed = (left, right_node) if left.var is not None else (right, left_node)
-            factor = self.render(fixed)
-            return Affine(moving.var, _mul(moving.coef, factor), _mul(moving.offset, factor))
+            if left.var is not None:
+                factor = self.render(right_node)
+                return Affine(left.var, _mul(left.coef, factor), _mul(left.offset, factor))
+            # `2.0 * PI * i`: keep the factor in front, as the code wrote it.
+            factor = self.render(left_node)
+            if precedence(strip_parens(left_node)) < precedence(node):
+                factor = f"({factor})"
+            return Affine(right.var, _premul(factor, right.coef), _premul(factor, right.offset))
         # Division: by an invariant only, and never an integer division of the counter.
         if right.var is not None or (self.is_integer(left_node) and self.is_integer(right_node)):
             return None
@@ -716,7 +744,7 @@ class LoopPhaseTrig(Rule):
             stem = base if n == 1 else f"{base}{n}"
             names = {role: f"{stem}_{role}" for role in roles}
             if not any(name in taken or name in ctx.facts.globals or re.search(rb"\b" + name.encode() + rb"\b", scope)
-                       for name in names.values()):
+                       or re.search(rb"#\s*define\s+" + name.encode() + rb"\b", ctx.src) for name in names.values()):
                 taken.update(names.values())
                 return names
         raise RuntimeError("no free names")  # pragma: no cover - 99 clashing names
@@ -733,8 +761,6 @@ class LoopPhaseTrig(Rule):
         names = self._names(ctx, group, taken)
         var_key = id(induction.variable)
         step = self._step(group)
-        if analysis.is_integer(group.phase) and induction.delta in ("1", "-1") and (group.affine.coef or "").isdigit():
-            return ctx.display_only("Rotate (sin, cos) once per iteration", "the phase is an integer expression")
         ftype = precision
         lit = self._literal(ctx, precision)
         # The phase where the loop first evaluates it, and at the next iteration from the end of the body.
