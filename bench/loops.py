@@ -268,7 +268,7 @@ def study(quick: bool) -> dict:
     check = {str(n): bool(np.float32(np.cos(np.float32(2 * np.pi / n))) == np.float32(1)) for n in (16384, 25000, 26000, 65536)}
     return {"lengths": list(lengths), "drift": drift, "naive_drift": naive_drift, "reseed": reseed, "dft": dft, "dft_tone": dft_tone,
             "speed": speed, "float32_step_cos_is_one_from": stalls, "float32_step_cos_is_one": check,
-            "compiler": subprocess.run(["g++", "--version"], capture_output=True, text=True).stdout.splitlines()[0],
+            "compiler": subprocess.run(["g++", "--version"], capture_output=True, text=True, check=True).stdout.splitlines()[0],
             "flags": "g++ -O2 -x c++", "quick": quick}
 
 

@@ -14,15 +14,31 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Iterator
 from dataclasses import dataclass, field
-from typing import Iterator
-
-from tree_sitter import Node
+from typing import ClassVar
 
 from notrig.linter.dataflow import FunctionFacts, Loop, Variable
-from notrig.linter.fixes import Applicability, DeadDeclaration, Edit, Fix, declaration_removal
+from notrig.linter.fixes import (
+    Applicability,
+    DeadDeclaration,
+    Edit,
+    Fix,
+    declaration_removal,
+)
 from notrig.linter.rule import FileContext, Finding, Rule
-from notrig.linter.syntax import binary_operator, callee, is_pure, precedence, iter_descendants, number_value, spell, strip_parens, text
+from notrig.linter.syntax import (
+    binary_operator,
+    callee,
+    is_pure,
+    iter_descendants,
+    number_value,
+    precedence,
+    spell,
+    strip_parens,
+    text,
+)
+from tree_sitter import Node
 
 from .measurements import studies_of
 
@@ -99,7 +115,7 @@ class Affine:
     offset: str | None
 
 
-_ATOM = re.compile(r"^(?:[\w.:]+|[\w:]+\([^()]*\)|\([^()]*\))$")
+_ATOM = re.compile(r"^(?:-?[\d.]+[fFlL]?|[\w.:]+|[\w:]+\([^()]*\)|\([^()]*\))$")
 
 
 def _paren(code: str) -> str:
@@ -534,7 +550,7 @@ class LoopPhaseTrig(Rule):
     name = "loop-phase-trig"
     summary = "sin/cos of a phase advancing by a fixed step in a loop → one rotation per step"
     needs = (b"sin", b"cos")
-    options = {"loop-min-iterations": (int, 8), "loop-reseed-every": (int, 64)}
+    options: ClassVar[dict[str, tuple[type, object]]] = {"loop-min-iterations": (int, 8), "loop-reseed-every": (int, 64)}
 
     def check(self, ctx: FileContext) -> Iterator[Finding]:
         groups: dict[tuple[int, int, str], _Group] = {}
@@ -647,6 +663,23 @@ class LoopPhaseTrig(Rule):
         if not ctx.dialect.references:
             return "double"  # C's sin takes a double
         return "double" if self._computes_in_double(ctx, group.analysis, group.phase) else "float"
+
+    def _declared_type(self, ctx: FileContext, group: _Group) -> str | None:
+        """In C++, the type of a floating variable the phase reads when it is not a built-in
+        one (`Scalar`, `T`, `real_t`): the state then has the precision the code chose."""
+        if not ctx.dialect.references or not ctx.dialect.c_suffixes or callee(group.calls[0], ctx.dialect).spelling.suffix:
+            return None
+        for sub in iter_descendants(group.phase):
+            if sub.type != "identifier":
+                continue
+            var = group.analysis.facts.resolve(sub) or group.analysis.facts.file.globals.get(text(sub))
+            if var is None or id(var) in group.analysis.inductions:
+                continue
+            declared = re.sub(r"\b(?:const|constexpr|static|volatile)\b", "", var.type_text).strip()
+            if re.fullmatch(r"[A-Za-z_][\w:]*", declared) and not _INT_TYPE.search(declared) and \
+                    declared not in ("float", "double", "auto", "bool", "half"):
+                return declared
+        return None
 
     def _computes_in_double(self, ctx: FileContext, analysis: _Analysis, node: Node) -> bool:
         floating = False
@@ -761,14 +794,16 @@ class LoopPhaseTrig(Rule):
         names = self._names(ctx, group, taken)
         var_key = id(induction.variable)
         step = self._step(group)
-        ftype = precision
+        ftype = self._declared_type(ctx, group) or precision
         lit = self._literal(ctx, precision)
         # The phase where the loop first evaluates it, and at the next iteration from the end of the body.
         if induction.in_update:
             start = induction.start
-            if start is None or not analysis.facts.invariant_in(start, loop.node) and number_value(start) is None:
+            if start is None and loop.node.child_by_field_name("initializer") is None:
+                first = analysis.render_phase(group.phase)  # `for (; i < n; ++i)`: i holds its start already
+            elif start is None or not analysis.facts.invariant_in(start, loop.node) and number_value(start) is None:
                 return ctx.display_only("Rotate (sin, cos) once per iteration", "the counter's start is not known before the loop")
-            if number_value(start) == 0:
+            elif number_value(start) == 0:
                 first = group.affine.offset
             else:
                 first = analysis.render_phase(group.phase, {var_key: _paren(text(start))})

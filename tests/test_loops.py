@@ -10,7 +10,6 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from notrig.linter.languages import LANGUAGES
 from notrig.linter.rule import FileContext
 from notrig.rules.loops import LoopPhaseTrig, drift_study

@@ -46,13 +46,22 @@ NO_COMPILER = {"metal": "no Metal compiler exists on Linux: Metal fixtures are p
 # Measured, 10^5 points per function (gcc/g++ 12 -O2, glibc 2.36, x86-64), max over C, C++ and
 # CUDA-as-C++: NT101 2.12, NT102 5.24, NT103 4.00, NT104 1.91 (the CUDA kernels, which sum
 # several rewritten helpers, give the largest).
-RUN_BOUNDS = {"NT101": 4.0, "NT102": 8.0, "NT103": 8.0, "NT104": 4.0, "NT401": 4096.0}  # C, C++, CUDA
+# NT401 (a recurrence, not an expression: rules/studies/loops.json): each rotated value drifts
+# at most 17 eps (float32; 15 in float64) from the exact one when re-seeded every 64 steps (the
+# default), over the naive sin/cos's own 3.5; an accumulator phase (`t += dt`) adds the float
+# rounding of t over the up to 64 steps between re-seeds, which the original shares and the
+# long double reference does not. Measured, 10^5 points: max 47.4 (C accumulator), C++ 39.5,
+# CUDA 8.7; the fixtures' results are means of non-cancelling terms, so that is the per-value
+# figure.
+RUN_BOUNDS = {"NT101": 4.0, "NT102": 8.0, "NT103": 8.0, "NT104": 4.0, "NT401": 64.0}  # C, C++, CUDA
 # On llvmpipe the original is far from exact by itself: Mesa's acos/asin/atan are
 # approximations good to about 1e-4 relative, and no wider type has trig functions there to
 # show where the exact answer lies, so these bounds are what that error makes necessary.
 # Measured, 10^5 points (Mesa llvmpipe, LLVM 15), max over GLSL and HLSL: NT101 2500,
 # NT102 5573, NT103 1528, NT104 5281 eps.
-LLVMPIPE_BOUNDS = {"NT101": 4096.0, "NT102": 8192.0, "NT103": 2048.0, "NT104": 8192.0, "NT401": 8192.0}
+# NT401 on llvmpipe (its sin/cos are good to a few eps; no wider reference): measured max 52
+# (GLSL accumulator, the float phase's own rounding as above), HLSL 36.8, circles 14.5.
+LLVMPIPE_BOUNDS = {"NT101": 4096.0, "NT102": 8192.0, "NT103": 2048.0, "NT104": 8192.0, "NT401": 64.0}
 # Where both results are this large they are both at the pole. Natively 1/eps (the default);
 # on llvmpipe the inaccurate angle smears a pole over |a| > 1/sqrt(eps) (tan(2*atan(1)) is
 # 1.5e5 there, not 1e7).
