@@ -417,11 +417,21 @@ class _Analysis:
 
     # -- the loop as a whole ----------------------------------------------------------------
 
+    def loop_iterations(self) -> int | None:
+        """How many times the body runs, from whichever counter makes it a compile-time constant."""
+        for induction in self.inductions.values():
+            count = self.iterations(induction)
+            if count is not None:
+                return count
+        return None
+
     def iterations(self, induction: Induction) -> int | None:
-        """How many times the body runs, when the `for` loop's bounds are constants."""
-        if not induction.in_update or induction.start is None or induction.delta_value in (None, 0.0):
+        """How many times the body runs, when the loop's bounds are constants: the counter
+        starts from a constant (the `for` initializer, or the declaration of a local nothing
+        else writes before the loop) and the condition compares it with one."""
+        if induction.delta_value in (None, 0.0):
             return None
-        start = self._constant(induction.start)
+        start = self._start_value(induction)
         cond = self.loop.condition
         if start is None or cond is None:
             return None
@@ -447,7 +457,21 @@ class _Analysis:
         if (op in ("<", "<=") and delta < 0) or (op in (">", ">=") and delta > 0):
             return None
         count = math.ceil(span / step - 1e-9) if op in ("<", ">", "!=") else math.floor(span / step + 1e-9) + 1
+        if self.loop.node.type == "do_statement":
+            return max(count, 1)  # the body runs before the first test
         return max(count, 0)
+
+    def _start_value(self, induction: Induction) -> float | None:
+        if induction.start is not None:
+            return self._constant(induction.start)
+        var = induction.variable
+        if var.kind != "local" or var.value is None or self.loop.node.type == "for_statement" and \
+                self.loop.node.child_by_field_name("initializer") is not None:
+            return None
+        loop = self.loop.node
+        if any(v is var and not (loop.start_byte <= n.start_byte < loop.end_byte) for n, v in self.facts.write_sites):
+            return None  # written outside the loop too: its value at the loop is not the initializer
+        return number_value(var.value)
 
     def _constant(self, node: Node) -> float | None:
         value = number_value(node)
@@ -597,7 +621,7 @@ class LoopPhaseTrig(Rule):
             induction = analysis.inductions[id(affine.var)]
             if analysis.skips_the_end() or self._amortized(ctx, facts, call, loop) or self._reseeds(facts, call, loop):
                 return None
-            count = analysis.iterations(induction)
+            count = analysis.loop_iterations()
             if count is not None and count < int(ctx.option(self, "loop-min-iterations")):
                 return None
             return analysis, affine, induction
@@ -714,7 +738,7 @@ class LoopPhaseTrig(Rule):
         step = self._step(group)
         head = (f"`{call}` in a loop: the phase advances by `{step}` each iteration; "
                 f"rotate (sin, cos) by that step instead of calling sin/cos")
-        count = group.analysis.iterations(group.induction)
+        count = group.analysis.loop_iterations()
         every = int(ctx.option(self, "loop-reseed-every"))
         if count is not None:
             drift = drift_for(count, measured)
@@ -821,7 +845,7 @@ class LoopPhaseTrig(Rule):
             seed = f"{ftype} {names['sin']} = {sin_name}({_bare(first)}), {names['cos']} = {cos_name}({_bare(first)});"
         hoisted = [f"{ftype} {names['step_cos']} = {cos_name}({_bare(step)}), {names['step_sin']} = {sin_name}({_bare(step)});", seed]
         every = int(ctx.option(self, "loop-reseed-every"))
-        count = analysis.iterations(induction)
+        count = analysis.loop_iterations()
         if count is not None and count <= every:
             every = 0  # the loop ends before the first re-seed
         if every > 0:
