@@ -157,6 +157,102 @@ int main(int argc, char **argv)
 """
 
 
+GLSL_PROGRAM = """#version 430
+layout(local_size_x = 64) in;
+layout(std430, binding = 0) buffer Out { float d[]; };
+const float PI = 3.14159265;
+
+float circle(float r, float phase0)
+{
+    float sum = 0.0;
+    for (int i = 0; i < 256; i++) {
+        float t = phase0 + 2.0 * PI * float(i) / 256.0;
+        sum += r * cos(t) + sin(t);
+    }
+    return sum;
+}
+
+void main()
+{
+    uint g = gl_GlobalInvocationID.x;
+    d[g] = circle(1.0 + float(g % 7u), float(g) * 0.001);
+}
+"""
+
+
+GLSL_NAIVE_LOOP = """    for (int i = 0; i < 256; i++) {
+        float t = phase0 + 2.0 * PI * float(i) / 256.0;
+        sum += r * cos(t) + sin(t);
+    }"""
+GLSL_BLOCKS = """    float a = cos(2.0 * PI / 256.0), b = sin(2.0 * PI / 256.0);
+    for (int j = 0; j < 256; j += 64) {
+        float t = phase0 + 2.0 * PI * float(j) / 256.0;
+        float s = sin(t), c = cos(t);
+        for (int i = j; i < j + 64; i++) {
+            sum += r * c + s;
+            float n = b * c + a * s;
+            c = a * c - b * s;
+            s = n;
+        }
+    }"""
+
+
+def glsl_speed(work: Path, rounds: int, groups: int) -> dict[str, float] | None:
+    """Seconds per dispatch of a 256-step circle per invocation on Mesa's llvmpipe, naive and
+    as notrig fixes it (re-seeding every 64), medians of interleaved dispatches; None when
+    there is no llvmpipe (moderngl, EGL) here."""
+    try:
+        import os
+        import time
+
+        os.environ.setdefault("LP_NUM_THREADS", "1")  # one llvmpipe thread: less noise
+        import moderngl
+
+        ctx = moderngl.create_standalone_context(backend="egl", require=430)
+    except Exception as error:  # noqa: BLE001 - any failure to get a context means no llvmpipe
+        print(f"no llvmpipe: {error}", file=sys.stderr)
+        return None
+    fixed_text = {}
+    for name, reseed in (("fixed", 0), ("fixed_reseed64", 64)):
+        folder = work / f"glsl-{reseed}"
+        folder.mkdir()
+        source = folder / "circle.comp"
+        source.write_text(GLSL_PROGRAM)
+        (folder / "notrig.toml").write_text(f"loop-reseed-every = {reseed}\n")
+        subprocess.run([*notrig(), "check", "--select", "NT401", "--no-cache", "--fix", "--unsafe-fixes", "--exit-zero",
+                        source.name], cwd=folder, check=True, capture_output=True)
+        fixed_text[name] = source.read_text()
+        if "t_step_cos" not in fixed_text[name]:
+            raise SystemExit(f"notrig did not rewrite the GLSL circle:\n{fixed_text[name]}")
+    # Not what notrig writes: the re-seeding as an outer loop over blocks of 64 steps, no branch.
+    if GLSL_NAIVE_LOOP not in GLSL_PROGRAM:
+        raise SystemExit("GLSL_NAIVE_LOOP is not the loop of GLSL_PROGRAM")
+    fixed_text["hand_blocks64"] = GLSL_PROGRAM.replace(GLSL_NAIVE_LOOP, GLSL_BLOCKS)
+    out = ctx.buffer(reserve=groups * 64 * 4)
+    out.bind_to_storage_buffer(0)
+    programs = {"naive": ctx.compute_shader(GLSL_PROGRAM),
+                **{name: ctx.compute_shader(text) for name, text in fixed_text.items()}}
+    times: dict[str, list[float]] = {name: [] for name in programs}
+
+    def dispatch(program) -> float:
+        ctx.finish()
+        start = time.perf_counter()
+        program.run(groups)
+        ctx.finish()
+        return time.perf_counter() - start
+
+    for program in programs.values():
+        dispatch(program)  # compile and warm
+    for _ in range(rounds):
+        for name, program in programs.items():
+            times[name].append(dispatch(program))
+    for program in programs.values():
+        program.release()
+    out.release()
+    ctx.release()
+    return {name: statistics.median(v) for name, v in times.items()}
+
+
 def notrig() -> list[str]:
     beside = Path(sys.executable).parent / "notrig"
     return [str(beside)] if beside.is_file() else [sys.executable, "-m", "notrig"]
@@ -263,11 +359,12 @@ def study(quick: bool) -> dict:
             f"dft_f {dft_n}x{DFT_BINS}": timed(contenders, "dft_f", dft_n, 1 if quick else 4, rounds),
             f"dft_d {dft_n}x{DFT_BINS}": timed(contenders, "dft_d", dft_n, 1 if quick else 4, rounds),
         }
+        glsl = glsl_speed(work, rounds, 64 if quick else 512)
     # In float32, cos(2*pi/N) rounds to exactly 1 once (2*pi/N)^2/2 < 2^-25: N > 2*pi*2^12.
     stalls = int(np.ceil(2 * np.pi * 2**12))
     check = {str(n): bool(np.float32(np.cos(np.float32(2 * np.pi / n))) == np.float32(1)) for n in (16384, 25000, 26000, 65536)}
     return {"lengths": list(lengths), "drift": drift, "naive_drift": naive_drift, "reseed": reseed, "dft": dft, "dft_tone": dft_tone,
-            "speed": speed, "float32_step_cos_is_one_from": stalls, "float32_step_cos_is_one": check,
+            "speed": speed, "llvmpipe_circle_256": glsl, "float32_step_cos_is_one_from": stalls, "float32_step_cos_is_one": check,
             "compiler": subprocess.run(["g++", "--version"], capture_output=True, text=True, check=True).stdout.splitlines()[0],
             "flags": "g++ -O2 -x c++", "quick": quick}
 
@@ -298,6 +395,14 @@ def lines_of(data: dict) -> list[str]:
         out.append(f"speed {name} ({data['flags']}): naive/fixed {t['naive'] / t['fixed']:.2f}x, "
                    f"naive/fixed re-seeding every 64 {t['naive'] / t['fixed_reseed64']:.2f}x "
                    f"(medians {t['naive'] * 1e9:.4g} / {t['fixed'] * 1e9:.4g} / {t['fixed_reseed64'] * 1e9:.4g} ns)")
+    glsl = data.get("llvmpipe_circle_256")
+    if glsl:
+        out.append(f"speed GLSL circle, 256 steps per invocation (Mesa llvmpipe, one thread): naive/fixed "
+                   f"{glsl['naive'] / glsl['fixed']:.2f}x, naive/fixed re-seeding every 64 "
+                   f"{glsl['naive'] / glsl['fixed_reseed64']:.2f}x (medians {glsl['naive'] * 1e3:.3g} / "
+                   f"{glsl['fixed'] * 1e3:.3g} / {glsl['fixed_reseed64'] * 1e3:.3g} ms per dispatch); the branch costs "
+                   f"more than it saves there: re-seeding by hand as an outer loop over blocks of 64 steps (not what "
+                   f"notrig writes) {glsl['naive'] / glsl['hand_blocks64']:.2f}x")
     return out
 
 

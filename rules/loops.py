@@ -564,10 +564,18 @@ class LoopPhaseTrig(Rule):
     and on a sin/cos whose value a nested loop consumes (its cost is already spread over the
     inner loop, as for the step of a DFT's inner loop).
 
+    The recurrence pays off with a single sin or cos per iteration too, and from a handful of
+    iterations on (both measured, below): `loop-min-iterations` is there for the short fixed
+    loops (the corners of a quad, a triangle's vertices) that read better as they are.
+
     ## Fix safety
     Unsafe: an accumulated error in a loop. The rotated values drift from the exact ones by
     the figures below; the fix re-seeds from sin/cos every `loop-reseed-every` iterations
-    (default 64; 0 re-seeds never), which bounds the drift by the figure for that K.
+    (default 64, where float32 and float64 stay within a few times the naive error at a few
+    percent of the speed; 0 re-seeds never), which bounds the drift by the figure for that K.
+    A loop known to end before the first re-seed gets none. On Mesa's llvmpipe the re-seeding
+    branch costs more than the rotation saves (measured below): shader code with short loops
+    may prefer `loop-reseed-every = 0`.
     """
 
     code = CODE

@@ -215,3 +215,22 @@ def test_committed_study_is_a_full_run_of_the_bench():
     entry = json.loads(STUDY.read_text())[0]
     assert entry["command"] == load_bench().COMMAND
     assert not entry["data"]["quick"]
+
+
+def test_a_phase_local_read_elsewhere_stays_and_a_chain_of_locals_goes(tmp_path):
+    kept = (b"#include <math.h>\nvoid f(float *x, float *a, float w, int n)\n{\n    for (int i = 0; i < n; i++) {\n"
+            b"        float t = w * i;\n        a[i] = t;\n        x[i] = cosf(t);\n    }\n}\n")
+    out = fixed(tmp_path, kept).decode()
+    assert "        float t = w * i;\n        a[i] = t;\n        x[i] = t_cos;\n" in out
+    chain = (b"#include <math.h>\nvoid g(float *x, float w, float c, int n)\n{\n    for (int i = 0; i < n; i++) {\n"
+             b"        float u = w * i;\n        float t = u + c;\n        x[i] = sinf(t);\n    }\n}\n")
+    out = fixed(tmp_path, chain, name="chain.c").decode()
+    assert "float u" not in out and "float t =" not in out
+    assert "float t_sin = sinf(c), t_cos = cosf(c);" in out
+    assert "t_sin = sinf((w * (i + 1)) + c);" in out
+
+
+def test_the_fix_is_declined_where_the_loop_is_not_a_block_in_a_block():
+    source = "#include <math.h>\nvoid f(float *x, float w, int n, int on)\n{\n    if (on)\n        for (int i = 0; i < n; i++) {\n            x[i] = cosf(w * i);\n        }\n}\n"
+    (finding,) = findings(source)
+    assert finding.fix is not None and not finding.fix.edits
