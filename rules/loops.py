@@ -739,33 +739,11 @@ class LoopPhaseTrig(Rule):
         return not floating  # integers alone: the double overload
 
     def _message(self, ctx: FileContext, group: _Group, call_node: Node) -> str:
-        precision = self._precision(ctx, group)
-        measured = "float" if precision == "float" else "double"
-        label = "float32" if measured == "float" else "float64"
+        measured = "float" if self._precision(ctx, group) == "float" else "double"
         call = " ".join(text(call_node).split())
-        step = self._step(group)
-        head = (f"`{call}` in a loop: the phase advances by `{step}` each iteration; "
+        head = (f"`{call}` in a loop: the phase advances by `{self._step(group)}` each iteration; "
                 f"rotate (sin, cos) by that step instead of calling sin/cos")
-        count = group.analysis.loop_iterations()
         every = int(ctx.option(self, "loop-reseed-every"))
-        if count is not None:
-            drift = drift_for(count, measured)
-            if drift is None:
-                longest = drift_for(0, measured)
-                drift_text = (f"the recurrence drifts beyond what was measured over {count} iterations"
-                              if longest is None else
-                              f"over {count} iterations the recurrence drifts more than the {_eps(self._longest(measured))} eps "
-                              f"measured at {self._longest_n(measured)} ({label})")
-            else:
-                n, eps = drift
-                drift_text = f"over {count} iterations the recurrence drifts up to {_eps(eps)} eps ({label}, measured at N = {n})"
-        else:
-            table = drift_study().get("drift", {}).get(measured, {})
-            if table:
-                figures = ", ".join(f"{_eps(float(table[n]))} at {n}" for n in sorted(table, key=int))
-                drift_text = f"the recurrence drifts with the loop length ({label}, eps: {figures}, measured)"
-            else:
-                drift_text = "the recurrence drifts with the loop length"
         if every > 0:
             bound = reseeded_drift(every, measured)
             reseed = f"; the fix re-seeds from sin/cos every {every} iterations"
@@ -773,15 +751,27 @@ class LoopPhaseTrig(Rule):
                 reseed += f" (within {_eps(bound[1])} eps, measured)"
         else:
             reseed = "; re-seeding is off (loop-reseed-every = 0)"
-        return f"{head} ({drift_text}{reseed})"
+        return f"{head} ({self._drift_text(group.analysis.loop_iterations(), measured)}{reseed})"
 
     @staticmethod
-    def _longest_n(precision: str) -> int:
-        table = drift_study().get("drift", {}).get(precision, {})
-        return max(int(n) for n in table)
-
-    def _longest(self, precision: str) -> float:
-        return float(drift_study()["drift"][precision][str(self._longest_n(precision))])
+    def _drift_text(count: int | None, measured: str) -> str:
+        """What the study says about a loop of `count` iterations (None: not known)."""
+        label = "float32" if measured == "float" else "float64"
+        table = drift_study().get("drift", {}).get(measured, {})
+        if count is None:
+            if not table:
+                return "the recurrence drifts with the loop length"
+            figures = ", ".join(f"{_eps(float(table[n]))} at {n}" for n in sorted(table, key=int))
+            return f"the recurrence drifts with the loop length ({label}, eps: {figures}, measured)"
+        drift = drift_for(count, measured)
+        if drift is not None:
+            n, eps = drift
+            return f"over {count} iterations the recurrence drifts up to {_eps(eps)} eps ({label}, measured at N = {n})"
+        if not table:
+            return f"over {count} iterations the recurrence drifts (not measured here)"
+        longest = max(table, key=int)
+        return (f"over {count} iterations the recurrence drifts more than the {_eps(float(table[longest]))} eps "
+                f"measured at N = {longest} ({label})")
 
     # -- fix ---------------------------------------------------------------------------------
 
@@ -815,69 +805,75 @@ class LoopPhaseTrig(Rule):
         raise RuntimeError("no free names")  # pragma: no cover - 99 clashing names
 
     def _fix(self, ctx: FileContext, group: _Group, taken: dict[int, set[str]]) -> Fix | None:
-        analysis, loop = group.analysis, group.analysis.loop
+        loop = group.analysis.loop
         body = loop.body
         if body is None or body.type != "compound_statement" or ctx.statement_of(loop.node).id != loop.node.id:
             return ctx.display_only("Rotate (sin, cos) once per iteration", "the loop's body is not a block directly inside a block")
-        induction, precision = group.induction, self._precision(ctx, group)
-        like = callee(group.calls[0], ctx.dialect).spelling
-        sin_name = spell("sin", like, ctx.dialect) or "sin"
-        cos_name = spell("cos", like, ctx.dialect) or "cos"
-        names = self._names(ctx, group, taken)
-        var_key = id(induction.variable)
-        step = self._step(group)
+        seeds = self._seeds(group)
+        if isinstance(seeds, str):
+            return ctx.display_only("Rotate (sin, cos) once per iteration", seeds)
+        first, nxt = seeds
+        precision = self._precision(ctx, group)
         ftype = self._declared_type(ctx, group) or precision
-        lit = self._literal(ctx, precision)
-        # The phase where the loop first evaluates it, and at the next iteration from the end of the body.
-        if induction.in_update:
-            start = induction.start
-            if start is None and loop.node.child_by_field_name("initializer") is None:
-                first = analysis.render_phase(group.phase)  # `for (; i < n; ++i)`: i holds its start already
-            elif start is None or not analysis.facts.invariant_in(start, loop.node) and number_value(start) is None:
-                return ctx.display_only("Rotate (sin, cos) once per iteration", "the counter's start is not known before the loop")
-            elif number_value(start) == 0:
-                first = group.affine.offset
-            else:
-                first = analysis.render_phase(group.phase, {var_key: _paren(text(start))})
-            nxt = analysis.render_phase(group.phase, {var_key: f"({induction.variable.name} + {induction.delta})"
-                                                if not induction.delta.startswith("-") else
-                                                f"({induction.variable.name} - {induction.delta[1:]})"})
-        else:
-            before_use = induction.position < group.calls[0].start_byte
-            advanced = (f"({induction.variable.name} + {induction.delta})" if not induction.delta.startswith("-")
-                        else f"({induction.variable.name} - {induction.delta[1:]})")
-            first = nxt = analysis.render_phase(group.phase, {var_key: advanced} if before_use else {})
-        if first is None:
-            seed = f"{ftype} {names['sin']} = {lit('0')}, {names['cos']} = {lit('1')};"
-        else:
-            seed = f"{ftype} {names['sin']} = {sin_name}({_bare(first)}), {names['cos']} = {cos_name}({_bare(first)});"
-        hoisted = [f"{ftype} {names['step_cos']} = {cos_name}({_bare(step)}), {names['step_sin']} = {sin_name}({_bare(step)});", seed]
+        like = callee(group.calls[0], ctx.dialect).spelling
+        sin_, cos_ = spell("sin", like, ctx.dialect) or "sin", spell("cos", like, ctx.dialect) or "cos"
+        names = self._names(ctx, group, taken)
         every = int(ctx.option(self, "loop-reseed-every"))
-        count = analysis.loop_iterations()
+        count = group.analysis.loop_iterations()
         if count is not None and count <= every:
             every = 0  # the loop ends before the first re-seed
+        step = _bare(self._step(group))
+        if first is None:
+            lit = self._literal(ctx, precision)
+            seed = f"{ftype} {names['sin']} = {lit('0')}, {names['cos']} = {lit('1')};"
+        else:
+            seed = f"{ftype} {names['sin']} = {sin_}({_bare(first)}), {names['cos']} = {cos_}({_bare(first)});"
+        hoisted = [f"{ftype} {names['step_cos']} = {cos_}({step}), {names['step_sin']} = {sin_}({step});", seed]
         if every > 0:
             hoisted.append(f"int {names['count']} = 0;")
         edits = [ctx.insert_before_statement(loop.node, "\n".join(hoisted))]
         for call in group.calls:
-            name = callee(call, ctx.dialect).name
-            edits.append(Edit(call.start_byte, call.end_byte, names["sin"] if name == "sin" else names["cos"]))
-        rotate = [
-            f"{ftype} {names['next']} = {names['step_sin']} * {names['cos']} + {names['step_cos']} * {names['sin']};",
-            f"{names['cos']} = {names['step_cos']} * {names['cos']} - {names['step_sin']} * {names['sin']};",
-            f"{names['sin']} = {names['next']};",
-        ]
-        if every > 0:
-            block = [f"if (++{names['count']} == {every}) {{",
-                     f"\t{names['count']} = 0;",
-                     f"\t{names['sin']} = {sin_name}({_bare(nxt)});",
-                     f"\t{names['cos']} = {cos_name}({_bare(nxt)});",
-                     "} else {", *("\t" + line for line in rotate), "}"]
-        else:
-            block = ["{", *("\t" + line for line in rotate), "}"]
+            edits.append(Edit(call.start_byte, call.end_byte, names[callee(call, ctx.dialect).name or "cos"]))
+        block = self._update(names, ftype, every, f"{sin_}({_bare(nxt)})", f"{cos_}({_bare(nxt)})")
         edits.append(self._append_to_block(ctx, body, block))
         dead = self._dead_locals(ctx, group)
         return Fix(Applicability.UNSAFE, "Rotate (sin, cos) by the fixed step once per iteration", tuple(edits), tuple(dead), _REASON)
+
+    @staticmethod
+    def _update(names: dict[str, str], ftype: str, every: int, sin_next: str, cos_next: str) -> list[str]:
+        """The statements ending the body (a tab is one indent level): rotate by the step, or
+        every `every` iterations re-seed from sin/cos of the next phase instead."""
+        s, c, a, b = names["sin"], names["cos"], names["step_cos"], names["step_sin"]
+        rotate = [f"{ftype} {names['next']} = {b} * {c} + {a} * {s};", f"{c} = {a} * {c} - {b} * {s};", f"{s} = {names['next']};"]
+        if every <= 0:
+            return ["{", *("\t" + line for line in rotate), "}"]
+        count = names["count"]
+        return [f"if (++{count} == {every}) {{", f"\t{count} = 0;", f"\t{s} = {sin_next};", f"\t{c} = {cos_next};",
+                "} else {", *("\t" + line for line in rotate), "}"]
+
+    @staticmethod
+    def _seeds(group: _Group) -> tuple[str | None, str] | str:
+        """The phase where the loop first evaluates it (code valid before the loop; None for a
+        phase of 0) and where the next iteration evaluates it (code valid at the end of the
+        body), or why they cannot be written."""
+        analysis, induction = group.analysis, group.induction
+        name, delta = induction.variable.name, induction.delta
+        advanced = f"({name} - {delta[1:]})" if delta.startswith("-") else f"({name} + {delta})"
+        key = id(induction.variable)
+        if not induction.in_update:
+            # Advanced by a statement of the body: before the use, the use sees it one step on.
+            before_use = induction.position < group.calls[0].start_byte
+            phase = analysis.render_phase(group.phase, {key: advanced} if before_use else {})
+            return phase, phase
+        nxt = analysis.render_phase(group.phase, {key: advanced})  # the `for` update runs after the body
+        start, loop = induction.start, analysis.loop.node
+        if start is None and loop.child_by_field_name("initializer") is None:
+            return analysis.render_phase(group.phase), nxt  # `for (; i < n; ++i)`: i holds its start
+        if start is None or not analysis.facts.invariant_in(start, loop) and number_value(start) is None:
+            return "the counter's start is not known before the loop"
+        if number_value(start) == 0:
+            return group.affine.offset, nxt
+        return analysis.render_phase(group.phase, {key: _paren(text(start))}), nxt
 
     @staticmethod
     def _literal(ctx: FileContext, precision: str):
