@@ -180,23 +180,6 @@ void main()
 """
 
 
-GLSL_NAIVE_LOOP = """    for (int i = 0; i < 256; i++) {
-        float t = phase0 + 2.0 * PI * float(i) / 256.0;
-        sum += r * cos(t) + sin(t);
-    }"""
-GLSL_BLOCKS = """    float a = cos(2.0 * PI / 256.0), b = sin(2.0 * PI / 256.0);
-    for (int j = 0; j < 256; j += 64) {
-        float t = phase0 + 2.0 * PI * float(j) / 256.0;
-        float s = sin(t), c = cos(t);
-        for (int i = j; i < j + 64; i++) {
-            sum += r * c + s;
-            float n = b * c + a * s;
-            c = a * c - b * s;
-            s = n;
-        }
-    }"""
-
-
 def glsl_speed(work: Path, rounds: int, groups: int) -> dict[str, float] | None:
     """Seconds per dispatch of a 256-step circle per invocation on Mesa's llvmpipe, naive and
     as notrig fixes it (re-seeding every 64), medians of interleaved dispatches; None when
@@ -222,12 +205,8 @@ def glsl_speed(work: Path, rounds: int, groups: int) -> dict[str, float] | None:
         subprocess.run([*notrig(), "check", "--select", "NT401", "--no-cache", "--fix", "--unsafe-fixes", "--exit-zero",
                         source.name], cwd=folder, check=True, capture_output=True)
         fixed_text[name] = source.read_text()
-        if "t_step_cos" not in fixed_text[name]:
+        if "t_step_cos" not in fixed_text[name] or reseed and "t_block += 64" not in fixed_text[name]:
             raise SystemExit(f"notrig did not rewrite the GLSL circle:\n{fixed_text[name]}")
-    # Not what notrig writes: the re-seeding as an outer loop over blocks of 64 steps, no branch.
-    if GLSL_NAIVE_LOOP not in GLSL_PROGRAM:
-        raise SystemExit("GLSL_NAIVE_LOOP is not the loop of GLSL_PROGRAM")
-    fixed_text["hand_blocks64"] = GLSL_PROGRAM.replace(GLSL_NAIVE_LOOP, GLSL_BLOCKS)
     out = ctx.buffer(reserve=groups * 64 * 4)
     out.bind_to_storage_buffer(0)
     programs = {"naive": ctx.compute_shader(GLSL_PROGRAM),
@@ -400,9 +379,8 @@ def lines_of(data: dict) -> list[str]:
         out.append(f"speed GLSL circle, 256 steps per invocation (Mesa llvmpipe, one thread): naive/fixed "
                    f"{glsl['naive'] / glsl['fixed']:.2f}x, naive/fixed re-seeding every 64 "
                    f"{glsl['naive'] / glsl['fixed_reseed64']:.2f}x (medians {glsl['naive'] * 1e3:.3g} / "
-                   f"{glsl['fixed'] * 1e3:.3g} / {glsl['fixed_reseed64'] * 1e3:.3g} ms per dispatch); the branch costs "
-                   f"more than it saves there: re-seeding by hand as an outer loop over blocks of 64 steps (not what "
-                   f"notrig writes) {glsl['naive'] / glsl['hand_blocks64']:.2f}x")
+                   f"{glsl['fixed'] * 1e3:.3g} / {glsl['fixed_reseed64'] * 1e3:.3g} ms per dispatch; shaders re-seed in an "
+                   f"outer loop over blocks of 64 steps, no branch per step)")
     return out
 
 

@@ -65,6 +65,9 @@ class Dialect:
     # How a fix brings in a reference-library helper: "include" a header, or "paste" the
     # definition once above the first function (shading languages compile one file).
     helper_style: str = "include"
+    # Invocations run in lock-step on SIMD lanes (shaders): a branch some lanes take costs
+    # them all, so a fix avoids per-iteration branches (NT401 measured it on llvmpipe).
+    simd: bool = False
 
 
 @dataclass(frozen=True)
@@ -116,6 +119,7 @@ GLSL = Dialect(
     vec2="vec2",
     c_suffixes=False,
     helper_style="paste",
+    simd=True,
     out_builtins=frozenset({"modf", "frexp", "uaddCarry", "usubBorrow", "umulExtended", "imulExtended"}),
     length_method=False,
 )
@@ -128,6 +132,7 @@ HLSL = Dialect(
     c_suffixes=False,
     sincos="sincos",
     helper_style="paste",
+    simd=True,
     out_builtins=frozenset(
         {
             "sincos",

@@ -573,9 +573,11 @@ class LoopPhaseTrig(Rule):
     the figures below; the fix re-seeds from sin/cos every `loop-reseed-every` iterations
     (default 64, where float32 and float64 stay within a few times the naive error at a few
     percent of the speed; 0 re-seeds never), which bounds the drift by the figure for that K.
-    A loop known to end before the first re-seed gets none. On Mesa's llvmpipe the re-seeding
-    branch costs more than the rotation saves (measured below): shader code with short loops
-    may prefer `loop-reseed-every = 0`.
+    A loop known to end before the first re-seed gets none. In shaders, whose invocations run
+    in lock-step, the re-seeding `if` made the loop slower than the original on llvmpipe
+    (measured): there a `for (T i = S; i < B; i++)` loop without `break` becomes an outer loop
+    over blocks of K iterations, each seeded from sin/cos, around the original loop limited to
+    its block (`i < B && i < i_block + K`), with no branch per step; other loops keep the `if`.
     """
 
     code = CODE
@@ -789,7 +791,7 @@ class LoopPhaseTrig(Rule):
     def _names(self, ctx: FileContext, group: _Group, taken: dict[int, set[str]]) -> dict[str, str]:
         phase = strip_parens(group.phase)
         base = text(phase) if phase.type == "identifier" else "phase"
-        roles = ("sin", "cos", "step_sin", "step_cos", "next", "count")
+        roles = ("sin", "cos", "step_sin", "step_cos", "next", "count", "block")
         # Unique in the function (and against file-level names, which it could shadow).
         function = group.analysis.facts.function
         scope = ctx.src[function.start_byte:function.end_byte]
@@ -823,6 +825,13 @@ class LoopPhaseTrig(Rule):
         if count is not None and count <= every:
             every = 0  # the loop ends before the first re-seed
         step = _bare(self._step(group))
+        if every > 0 and ctx.dialect.simd:
+            blocks = self._blocks(ctx, group, names, ftype, every, sin_, cos_)
+            if blocks is not None:
+                hoist = f"{ftype} {names['step_cos']} = {cos_}({step}), {names['step_sin']} = {sin_}({step});"
+                return Fix(Applicability.UNSAFE, "Rotate (sin, cos) by the fixed step once per iteration, re-seeding "
+                           f"every {every} in an outer loop", (ctx.insert_before_statement(loop.node, hoist), blocks),
+                           (), _REASON)
         if first is None:
             lit = self._literal(ctx, precision)
             seed = f"{ftype} {names['sin']} = {lit('0')}, {names['cos']} = {lit('1')};"
@@ -838,6 +847,86 @@ class LoopPhaseTrig(Rule):
         edits.append(self._append_to_block(ctx, body, block))
         dead = self._dead_locals(ctx, group)
         return Fix(Applicability.UNSAFE, "Rotate (sin, cos) by the fixed step once per iteration", tuple(edits), tuple(dead), _REASON)
+
+    def _blocks(self, ctx: FileContext, group: _Group, names: dict[str, str], ftype: str, every: int,
+                sin_: str, cos_: str) -> Edit | None:
+        """For shaders: the loop as an outer loop over blocks of `every` iterations, each
+        re-seeded, around the original loop limited to its block, which rotates — no branch
+        per iteration (on llvmpipe the re-seeding `if` made the loop slower than the original).
+        One edit replacing the whole loop; None where the loop does not have the shape
+        (`for (T i = S; i < B; i++) {` … `}` on lines of their own, no `break`)."""
+        analysis, loop, induction = group.analysis, group.analysis.loop, group.induction
+        node, body = loop.node, loop.body
+        init, update = node.child_by_field_name("initializer"), node.child_by_field_name("update")
+        cond = strip_parens(loop.condition) if loop.condition is not None else None
+        if not induction.in_update or induction.delta_value != 1.0 or induction.start is None or init is None \
+                or init.type != "declaration" or update is None or cond is None or cond.type != "binary_expression":
+            return None
+        left, bound, op = cond.child_by_field_name("left"), cond.child_by_field_name("right"), binary_operator(cond)
+        if op not in ("<", "<=") or left is None or bound is None or text(strip_parens(left)) != induction.variable.name:
+            return None
+        if not is_pure(bound, ctx.dialect) or not analysis.facts.invariant_in(bound, node) or self._breaks(body, node):
+            return None
+        src = ctx.src
+        open_end = src.find(b"\n", body.start_byte) + 1
+        close_line = src.rfind(b"\n", 0, body.end_byte - 1) + 1
+        if src[body.start_byte + 1:open_end].strip() or src[close_line:body.end_byte - 1].strip() or open_end > close_line:
+            return None
+        ind0 = _indent_at(src, src.rfind(b"\n", 0, node.start_byte) + 1)
+        inner = self._body_lines(ctx, group, names, open_end, close_line)
+        if inner is None:
+            return None
+        first_line = next((line for line in inner if line.strip()), "")
+        unit = first_line[: len(first_line) - len(first_line.lstrip())][len(ind0):] or "    "
+        ind1, ind2 = ind0 + unit, ind0 + unit + unit
+        counter, kind = induction.variable.name, re.sub(r"\b(?:const|highp|mediump|lowp)\b", "", induction.variable.type_text).strip()
+        block, start, limit = names["block"], text(induction.start), text(bound)
+        seed = analysis.render_phase(group.phase, {id(induction.variable): block})
+        update_text = text(update)
+        rotate = self._update(names, ftype, 0, "", "")[1:-1]
+        lines = [f"for ({kind} {block} = {start}; {block} {op} {limit}; {block} += {every}) {{",
+                 f"{ind1}{ftype} {names['sin']} = {sin_}({_bare(seed)}), {names['cos']} = {cos_}({_bare(seed)});",
+                 f"{ind1}for ({kind} {counter} = {block}; {counter} {op} {limit} && {counter} < {block} + {every}; "
+                 f"{update_text}) {{",
+                 *[(unit + line if line.strip() else line) for line in inner],
+                 *[ind2 + line.replace("\t", "") for line in rotate],
+                 f"{ind1}}}",
+                 f"{ind0}}}"]
+        return Edit(node.start_byte, node.end_byte, "\n".join(lines))
+
+    @staticmethod
+    def _breaks(body: Node, loop: Node) -> bool:
+        """Whether a `break` in `body` leaves `loop` (not an inner loop or a switch)."""
+        for sub in iter_descendants(body):
+            if sub.type != "break_statement":
+                continue
+            owner = sub.parent
+            while owner is not None and owner.type not in ("for_statement", "while_statement", "do_statement",
+                                                            "for_range_loop", "switch_statement"):
+                owner = owner.parent
+            if owner is not None and owner.id == loop.id:
+                return True
+        return False
+
+    def _body_lines(self, ctx: FileContext, group: _Group, names: dict[str, str], start: int, end: int) -> list[str] | None:
+        """The body's lines [start, end) with the calls replaced and the phase's dead locals
+        removed (those whose every read is a replaced call)."""
+        edits = [Edit(c.start_byte, c.end_byte, names[callee(c, ctx.dialect).name or "cos"]) for c in group.calls]
+        covered = [(e.start, e.end) for e in edits]
+        for dead in self._dead_locals(ctx, group):
+            if all(any(a <= r0 and r1 <= b for a, b in covered) for r0, r1 in dead.reads):
+                edits.append(dead.removal)
+                covered.append((dead.removal.start, dead.removal.end))
+        edits.sort(key=lambda e: e.start)
+        out, pos = [], start
+        for edit in edits:
+            if edit.start < pos or edit.end > end:
+                return None
+            out.append(ctx.src[pos:edit.start].decode("utf-8", "surrogateescape"))
+            out.append(edit.content)
+            pos = edit.end
+        out.append(ctx.src[pos:end].decode("utf-8", "surrogateescape"))
+        return "".join(out).replace("\r\n", "\n").rstrip("\n").split("\n")
 
     @staticmethod
     def _update(names: dict[str, str], ftype: str, every: int, sin_next: str, cos_next: str) -> list[str]:

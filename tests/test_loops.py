@@ -234,3 +234,37 @@ def test_the_fix_is_declined_where_the_loop_is_not_a_block_in_a_block():
     source = "#include <math.h>\nvoid f(float *x, float w, int n, int on)\n{\n    if (on)\n        for (int i = 0; i < n; i++) {\n            x[i] = cosf(w * i);\n        }\n}\n"
     (finding,) = findings(source)
     assert finding.fix is not None and not finding.fix.edits
+
+
+SHADER = """#version 450
+layout(std430, binding = 0) buffer Data { float d[]; };
+layout(local_size_x = 1) in;
+
+float ring(float w)
+{
+    float sum = 0.0;
+    for (int i = 0; i < 300; i++) {
+        sum += cos(w * float(i));
+BREAK    }
+    return sum;
+}
+
+void main() { d[0] = ring(d[1]); }
+"""
+
+
+def test_shaders_reseed_in_blocks_without_a_branch_per_step(tmp_path):
+    out = fixed(tmp_path, SHADER.replace("BREAK", "").encode(), name="ring.comp").decode()
+    assert "    for (int phase_block = 0; phase_block < 300; phase_block += 64) {\n" \
+           "        float phase_sin = sin(w * float(phase_block)), phase_cos = cos(w * float(phase_block));\n" \
+           "        for (int i = phase_block; i < 300 && i < phase_block + 64; i++) {\n" \
+           "            sum += phase_cos;\n" in out
+    assert "if (" not in out
+    glslang = require_tool("glslangValidator")
+    subprocess.run([glslang, "-S", "comp", str(tmp_path / "ring.comp")], check=True, capture_output=True)
+
+
+def test_a_break_keeps_the_branch_form_in_shaders(tmp_path):
+    source = SHADER.replace("BREAK", "        if (sum > 9.0) break;\n").encode()
+    out = fixed(tmp_path, source, name="ring.comp").decode()
+    assert "_block" not in out and "if (++phase_count == 64) {" in out
