@@ -60,7 +60,8 @@ RUN_BOUNDS = {"NT101": 4.0, "NT102": 8.0, "NT103": 8.0, "NT104": 4.0, "NT401": 6
 # Measured, 10^5 points (Mesa llvmpipe, LLVM 15), max over GLSL and HLSL: NT101 2500,
 # NT102 5573, NT103 1528, NT104 5281 eps.
 # NT401 on llvmpipe (its sin/cos are good to a few eps; no wider reference): measured max 52
-# (GLSL accumulator, the float phase's own rounding as above), HLSL 36.8, circles 14.5.
+# (GLSL accumulator, the float phase's own rounding as above), HLSL 36.8, circles 14.5, the
+# block-re-seeded loops 3.8.
 LLVMPIPE_BOUNDS = {"NT101": 4096.0, "NT102": 8192.0, "NT103": 2048.0, "NT104": 8192.0, "NT401": 64.0}
 # Where both results are this large they are both at the pole. Natively 1/eps (the default);
 # on llvmpipe the inaccurate angle smears a pole over |a| > 1/sqrt(eps) (tan(2*atan(1)) is
