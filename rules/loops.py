@@ -432,11 +432,8 @@ class _Analysis:
         if induction.delta_value in (None, 0.0):
             return None
         start = self._start_value(induction)
-        cond = self.loop.condition
-        if start is None or cond is None:
-            return None
-        cond = strip_parens(cond)
-        if cond.type != "binary_expression":
+        cond = _condition(self.loop)
+        if start is None or cond is None or cond.type != "binary_expression":
             return None
         left, right, op = cond.child_by_field_name("left"), cond.child_by_field_name("right"), binary_operator(cond)
         if left is None or right is None:
@@ -858,7 +855,7 @@ class LoopPhaseTrig(Rule):
         analysis, loop, induction = group.analysis, group.analysis.loop, group.induction
         node, body = loop.node, loop.body
         init, update = node.child_by_field_name("initializer"), node.child_by_field_name("update")
-        cond = strip_parens(loop.condition) if loop.condition is not None else None
+        cond = _condition(loop)
         if not induction.in_update or induction.delta_value != 1.0 or induction.start is None or init is None \
                 or init.type != "declaration" or update is None or cond is None or cond.type != "binary_expression":
             return None
@@ -1038,6 +1035,14 @@ def _bare(code: str) -> str:
         if depth == 0 and i < len(code) - 1:
             return code
     return code[1:-1]
+
+
+def _condition(loop: Loop) -> Node | None:
+    """A loop's condition as an expression: C++ grammars wrap a while's in a condition_clause."""
+    cond = loop.condition
+    if cond is not None and cond.type == "condition_clause":
+        cond = cond.child_by_field_name("value") or (cond.named_children[0] if cond.named_children else None)
+    return strip_parens(cond) if cond is not None else None
 
 
 def _variable_at(facts: FunctionFacts, ident: Node | None) -> Variable | None:

@@ -119,14 +119,15 @@ def test_short_loops_are_left_alone_unless_configured():
     assert len(findings(circle(8))) == 2
 
 
-def test_short_while_and_do_loops_are_left_alone():
+@pytest.mark.parametrize("language", ["c", "cpp", "cuda"])  # C++ grammars wrap a while's condition
+def test_short_while_and_do_loops_are_left_alone(language):
     short = "#include <math.h>\nfloat f(float w) { float s = 0; int i = 0; while (i < 5) { s += cosf(w * i); i++; } return s; }\n"
     long = short.replace("i < 5", "i < 50")
     do = "#include <math.h>\nfloat f(float w) { float s = 0; int i = 0; do { s += cosf(w * i); i += 2; } while (i < 9); return s; }\n"
     moved = short.replace("int i = 0;", "int i = 0; i = -100;")
-    assert findings(short) == [] and findings(do) == []
-    assert len(findings(long)) == 1 and "over 50 iterations" in findings(long)[0].message
-    assert len(findings(moved)) == 1 and "over" not in findings(moved)[0].message
+    assert findings(short, language) == [] and findings(do, language) == []
+    assert len(findings(long, language)) == 1 and "over 50 iterations" in findings(long, language)[0].message
+    assert len(findings(moved, language)) == 1 and "over" not in findings(moved, language)[0].message
 
 
 @pytest.mark.parametrize("body", [
