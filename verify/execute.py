@@ -51,7 +51,7 @@ NO_COMPILER = {"metal": "no Metal compiler exists on Linux: Metal fixtures are p
 # default), over the naive sin/cos's own 3.5; an accumulator phase (`t += dt`) adds the float
 # rounding of t over the up to 64 steps between re-seeds, which the original shares and the
 # long double reference does not. Measured, 10^5 points: max 47.4 (C accumulator), C++ 39.5,
-# CUDA 8.7; the fixtures' results are means of non-cancelling terms, so that is the per-value
+# CUDA 18.6; the fixtures' results are means of non-cancelling terms, so that is the per-value
 # figure.
 RUN_BOUNDS = {"NT101": 4.0, "NT102": 8.0, "NT103": 8.0, "NT104": 4.0, "NT401": 64.0}  # C, C++, CUDA
 # On llvmpipe the original is far from exact by itself: Mesa's acos/asin/atan are
