@@ -883,8 +883,8 @@ class LoopPhaseTrig(Rule):
         rotate = self._update(names, ftype, 0, "", "")[1:-1]
         lines = [f"for ({kind} {block} = {start}; {block} {op} {limit}; {block} += {every}) {{",
                  f"{ind1}{ftype} {names['sin']} = {sin_}({_bare(seed)}), {names['cos']} = {cos_}({_bare(seed)});",
-                 f"{ind1}for ({kind} {counter} = {block}; {counter} {op} {limit} && {counter} < {block} + {every}; "
-                 f"{update_text}) {{",
+                 (f"{ind1}for ({kind} {counter} = {block}; {counter} {op} {limit} && {counter} < {block} + {every}; "
+                  f"{update_text}) {{"),
                  *[(unit + line if line.strip() else line) for line in inner],
                  *[ind2 + line.replace("\t", "") for line in rotate],
                  f"{ind1}}}",
