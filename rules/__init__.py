@@ -5,6 +5,7 @@ from __future__ import annotations
 from notrig.linter.rule import Rule
 
 from .angles import AngleBetweenAcos, AngleThreshold, AtanOfRatio
+from .loops import LoopPhaseTrig
 from .rotations2d import EulerFromDirection, RotationFromAtan2
 from .round_trips import TrigInverseCofunction, TrigInverseIdentity, TrigMultipleOfInverse, TrigOfAtan2
 from .suppressions import UnusedSuppression
@@ -19,6 +20,7 @@ RULES: tuple[Rule, ...] = (
     AngleThreshold(),
     AngleBetweenAcos(),
     AtanOfRatio(),
+    LoopPhaseTrig(),
     UnusedSuppression(),
 )
 

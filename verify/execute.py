@@ -62,6 +62,14 @@ RUN_BOUNDS = {"NT101": 4.0, "NT102": 8.0, "NT103": 8.0, "NT104": 4.0}  # C, C++,
 #   3.75 eps there, 968 eps plain (checked at that worst point: 0.33447596 exact and
 #   rewritten, 0.33455247 original, so the difference is the original's error).
 RUN_BOUNDS.update({"NT203": 256.0, "NT301": 1.0, "NT302": 8192.0})
+# NT401 (a recurrence, not an expression: rules/studies/loops.json): each rotated value drifts
+# at most 17 eps (float32; 15 in float64) from the exact one when re-seeded every 64 steps (the
+# default), over the naive sin/cos's own 3.5; an accumulator phase (`t += dt`) adds the float
+# rounding of t over the up to 64 steps between re-seeds, which the original shares and the
+# long double reference does not. Measured, 10^5 points: max 47.4 (C accumulator), C++ 39.5,
+# CUDA 18.6; the fixtures' results are means of non-cancelling terms, so that is the per-value
+# figure.
+RUN_BOUNDS.update({"NT401": 64.0})
 # On llvmpipe the original is far from exact by itself: Mesa's acos/asin/atan are
 # approximations good to about 1e-4 relative, and no wider type has trig functions there to
 # show where the exact answer lies, so these bounds are what that error makes necessary.
@@ -75,6 +83,10 @@ LLVMPIPE_BOUNDS = {"NT101": 4096.0, "NT102": 8192.0, "NT103": 2048.0, "NT104": 8
 # a normalized dot that rounds past 1 makes acos NaN (glsl aligned): each is one flipped 0/1,
 # 2^23 eps, the most a comparison can differ by. Flips seen: 4 of 6 functions, 1-2 each.
 LLVMPIPE_BOUNDS.update({"NT203": 128.0, "NT301": 2.0**23, "NT302": 8192.0})
+# NT401 on llvmpipe (its sin/cos are good to a few eps; no wider reference): measured max 52
+# (GLSL accumulator, the float phase's own rounding as above), HLSL 36.8, circles 14.5, the
+# block-re-seeded loops 3.8.
+LLVMPIPE_BOUNDS.update({"NT401": 64.0})
 # Where both results are this large they are both at the pole. Natively 1/eps (the default);
 # on llvmpipe the inaccurate angle smears a pole over |a| > 1/sqrt(eps) (tan(2*atan(1)) is
 # 1.5e5 there, not 1e7).
