@@ -251,6 +251,12 @@ class _TableReader:
         return tuple(entries)
 
     def _rule_option(self, key: str, value: Any, expected: type) -> object:
+        convert = getattr(expected, "from_config", None)
+        if convert is not None:  # an option type that parses and checks its own value
+            try:
+                return convert(value)
+            except ValueError as error:
+                raise self.fail(f"'{key}': {error}") from None
         # TOML has one array type; store it as a tuple so Settings stays hashable.
         if expected in (list, tuple) and isinstance(value, list):
             return tuple(value)

@@ -65,6 +65,9 @@ class Dialect:
     # How a fix brings in a reference-library helper: "include" a header, or "paste" the
     # definition once above the first function (shading languages compile one file).
     helper_style: str = "include"
+    # Whether a matrix constructor of scalars (`mat3(...)`, Metal's `float3x3(...)`) takes
+    # columns; HLSL's `float3x3(...)` takes rows (both mean the mathematical matrix).
+    matrix_columns: bool = False
 
 
 @dataclass(frozen=True)
@@ -105,6 +108,7 @@ METAL = Dialect(
     namespaces=("metal::precise::", "metal::fast::", "metal::", "precise::", "fast::", "::"),
     references=True,
     sincos="sincos",
+    matrix_columns=True,
 )
 GLSL = Dialect(
     name="glsl",
@@ -118,6 +122,7 @@ GLSL = Dialect(
     helper_style="paste",
     out_builtins=frozenset({"modf", "frexp", "uaddCarry", "usubBorrow", "umulExtended", "imulExtended"}),
     length_method=False,
+    matrix_columns=True,
 )
 HLSL = Dialect(
     name="hlsl",

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from notrig.linter.rule import Rule
 
+from .rotations import AxisAngleFromVectors, QuaternionFromVectors
 from .round_trips import TrigInverseCofunction, TrigInverseIdentity, TrigMultipleOfInverse, TrigOfAtan2
 from .suppressions import UnusedSuppression
 
@@ -12,6 +13,8 @@ RULES: tuple[Rule, ...] = (
     TrigInverseCofunction(),
     TrigOfAtan2(),
     TrigMultipleOfInverse(),
+    AxisAngleFromVectors(),
+    QuaternionFromVectors(),
     UnusedSuppression(),
 )
 

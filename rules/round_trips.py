@@ -12,6 +12,8 @@ from notrig.linter.patterns import Match
 from notrig.linter.rule import FileContext, Finding, Form, PatternRule, Rewrite, rewrite_finding
 from notrig.linter.syntax import callee, number_value, strip_parens, text
 
+from .rotations import claimed_by_rotation
+
 SAFE, UNSAFE = Applicability.SAFE, Applicability.UNSAFE
 
 _NEEDS_INVERSE = (b"acos", b"asin", b"atan")
@@ -65,6 +67,8 @@ class RoundTripRule(PatternRule):
     """The NT1 rules: quiet when the angle they look through is needed as an angle."""
 
     def accepts(self, ctx: FileContext, m: Match) -> bool:
+        if claimed_by_rotation(ctx, m.node):
+            return False  # part of a rotation built through the angle: NT201/NT202 report it whole
         return not (m.through and angle_needed_elsewhere(ctx, m))
 
 
@@ -108,8 +112,8 @@ class TrigInverseIdentity(RoundTripRule):
 
     def accepts(self, ctx: FileContext, m: Match) -> bool:
         # `x` is exactly what the round trip approximates: worth reporting even where the
-        # angle is also used for something else.
-        return True
+        # angle is also used for something else (but not inside a rotation NT201/NT202 rebuild).
+        return not claimed_by_rotation(ctx, m.node)
 
 
 class TrigInverseCofunction(RoundTripRule):

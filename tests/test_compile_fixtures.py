@@ -21,7 +21,8 @@ Opting out: a fixture that cannot compile on purpose (a fragment, a deliberate e
 the line comment `// notrig-test: no-compile`; its compile test, and that of its .fixed file,
 is then reported as skipped with that reason. The Metal parse check still applies.
 
-rules/reference/ is on the include path, so a fix that adds `#include "trigfree.h"` compiles.
+rules/reference/ is on the include path, so a fix that adds `#include "trigfree.h"` compiles;
+so is Eigen's /usr/include/eigen3 for C++ and CUDA (the rotation fixtures use Eigen types).
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ from tools import FIXTURES, REPO, require_tool
 LANGUAGE_DIRS = ("c", "cpp", "cuda", "metal", "glsl", "hlsl")
 FIXED_SUFFIX = ".fixed"
 REFERENCE = REPO / "rules" / "reference"
+EIGEN = "-I/usr/include/eigen3"  # Debian's libeigen3-dev (scripts/install-deps)
 NO_COMPILE = re.compile(r"//\s*notrig-test:\s*no-compile\b")
 COMPILE_TIMEOUT_S = 120
 
@@ -136,10 +138,10 @@ def compiler_command(fixture: FixtureFile, tmp_path: Path) -> list[str]:
     if fixture.language == "c":
         return [require_tool("gcc"), "-std=c11", "-Wall", "-fsyntax-only", include, "-x", "c", path]
     if fixture.language == "cpp":
-        return [require_tool("g++"), "-std=c++17", "-Wall", "-fsyntax-only", include, "-x", "c++", path]
+        return [require_tool("g++"), "-std=c++17", "-Wall", "-fsyntax-only", include, EIGEN, "-x", "c++", path]
     if fixture.language == "cuda":
         qualifiers = ["-D__global__=", "-D__device__=", "-D__host__=", "-D__forceinline__=inline"]
-        return [require_tool("g++"), "-std=c++17", "-fsyntax-only", include, "-x", "c++", *qualifiers, path]
+        return [require_tool("g++"), "-std=c++17", "-fsyntax-only", include, EIGEN, "-x", "c++", *qualifiers, path]
     # glslang compiles a copy in tmp_path, so the fixture's own folder goes on the include path.
     includes = [include, f"-I{fixture.path.parent}"]
     if fixture.language == "glsl":

@@ -36,6 +36,7 @@ TEMPLATE_TYPES = ("float", "double")
 CUDA_QUALIFIERS = ("-D__global__=", "-D__device__=", "-D__host__=", "-D__forceinline__=inline")
 PRINTS = re.compile(r"\b(printf|puts|fprintf|cout)\b")
 COMPILE_TIMEOUT_S = 120
+EIGEN_INCLUDE = "-I/usr/include/eigen3"  # Debian's libeigen3-dev: the rotation fixtures use Eigen
 RUN_TIMEOUT_S = 120
 _TAG_EPS = {"f": EPS["float"], "d": EPS["double"], "l": EPS["long double"]}
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?|nan|inf)", re.I)
@@ -282,7 +283,7 @@ def compile_command(language: str, driver: Path, exe: Path, include_dirs: list[P
     link = ["-ffunction-sections", "-fdata-sections", "-Wl,--gc-sections", "-lm"]
     if language == "c":
         return [tool("gcc"), "-std=c11", "-O2", "-w", *includes, "-x", "c", str(driver), "-o", str(exe), *link]
-    common = [tool("g++"), "-std=c++17", "-O2", "-w", *includes]
+    common = [tool("g++"), "-std=c++17", "-O2", "-w", *includes, EIGEN_INCLUDE]
     if language == "cuda":
         common += list(CUDA_QUALIFIERS)
     return [*common, "-x", "c++", str(driver), "-o", str(exe), *link]

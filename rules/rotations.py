@@ -1,0 +1,1075 @@
+"""NT2: rotations built through an angle that two vectors already hold (NT201, NT202).
+
+A rotation taking `a` onto `b` is often written `builder(acos(dot(a, b)), normalize(cross(a, b)))`
+or spelled out from `cos(θ/2)`, `sin(θ/2)·axis` (a quaternion) or `cos θ`, `sin θ` (Rodrigues'
+matrix). The cosine is the dot product and the sine the length of the cross product, so the
+angle only goes in to come back out.
+
+How the rules decide (one smell, one finding):
+- the angle and the axis are found across the statements of one function, through the
+  single-assignment locals the dataflow lets us see through;
+- what a candidate computes is checked numerically: the expression is evaluated (a small
+  interpreter over the tree: + - * /, unary minus, the math built-ins, dot/cross/normalize,
+  vector constructors, component access, locals, and calls of functions defined in the file)
+  with the two vectors of `acos(dot(a, b))` bound to fixed unit vectors. It must equal the
+  rotation taking a onto b (or b onto a): as a 3x3 matrix row by row or column by column, or
+  as a quaternion in w,x,y,z or x,y,z,w order. An opaque library builder is checked by its
+  arguments instead: the angle must be acos(a·b) (in the builder's unit) and the axis parallel
+  to ±a×b — the sign says which way it turns. So signs, operand orders, clamps, degrees and
+  normalizations are all taken care of at once, and an axis that is not the cross product of
+  the same vectors (or an angle from anywhere else) is simply not a match;
+- NT202 reports what yields a quaternion (quaternion builders, quaternions by hand), NT201
+  everything else (matrix builders, Eigen's AngleAxis, Rodrigues' matrix by hand).
+"""
+
+from __future__ import annotations
+
+import re
+import weakref
+from dataclasses import dataclass, field
+from typing import Callable, ClassVar, Iterator
+
+import numpy as np
+from tree_sitter import Node
+
+from notrig.linter.dataflow import SeenThrough, Variable
+from notrig.linter.fixes import Applicability, Edit, Fix, declaration_removal
+from notrig.linter.patterns import same_expression
+from notrig.linter.rule import FileContext, Finding, Rule
+from notrig.linter.syntax import PREC_UNARY, VALUE_TYPE, nodes_of_types, number_value, precedence, strip_parens, text
+
+UNSAFE, DISPLAY = Applicability.UNSAFE, Applicability.DISPLAY_ONLY
+
+# --- what the configuration may add --------------------------------------------------------
+
+_SPEC = re.compile(r"^\s*(?:(quat|quaternion|matrix)\s+)?([A-Za-z_][\w:]*)\s*\(([^()]*)\)\s*$")
+_PARAM_WORD = re.compile(r"^[A-Za-z_]\w*$")
+
+
+class AxisAngleFunctions(tuple):
+    """The `axis-angle-functions` option: builders the user names, one string each,
+
+        "[quat|matrix] NAME(PARAM, PARAM, ...)"
+
+    where exactly one parameter is spelled `axis`, exactly one `angle` (radians) or `degrees`,
+    and the others are any other words: "myrot(axis, angle)", "quat make_q(angle, axis)",
+    "matrix rotate_deg(m, degrees, axis)". `quat` makes a finding NT202, `matrix` (the default)
+    NT201."""
+
+    @classmethod
+    def from_config(cls, value: object) -> "AxisAngleFunctions":
+        if not isinstance(value, (list, tuple)):
+            raise ValueError("must be a list of strings like \"myrot(axis, angle)\"")
+        for item in value:
+            problem = spec_problem(item)
+            if problem:
+                raise ValueError(problem)
+        return cls(value)
+
+
+def spec_problem(item: object) -> str:
+    """Why an `axis-angle-functions` entry is invalid, or ""."""
+    example = 'e.g. "myrot(axis, angle)" or "quat make_q(degrees, axis)"'
+    if not isinstance(item, str):
+        return f"entries must be strings ({example}), not {type(item).__name__}"
+    m = _SPEC.match(item)
+    if m is None:
+        return f"{item!r} is not `[quat|matrix] NAME(PARAM, ...)` ({example})"
+    params = [p.strip() for p in m.group(3).split(",")]
+    if not all(_PARAM_WORD.match(p) for p in params):
+        return f"{item!r}: parameters must be single words ({example})"
+    angles = [p for p in params if p in ("angle", "degrees")]
+    if params.count("axis") != 1 or len(angles) != 1:
+        return f"{item!r} needs exactly one parameter `axis` and one `angle` or `degrees` ({example})"
+    return ""
+
+
+# --- builders -------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Builder:
+    """A function that builds a rotation from an angle and an axis."""
+
+    name: str  # the last word of the callee as written (`angleAxis`, `AngleAxisf`)
+    nargs: int
+    angle: int  # argument positions
+    axis: int
+    quaternion: bool  # what it returns: a quaternion (NT202) or a matrix / generic (NT201)
+    library: str  # "glm", "eigen", ..., "file" (defined in this file), "config"
+    degrees: bool = False
+    definition: Node | None = field(default=None, compare=False, hash=False)
+
+    @property
+    def code(self) -> str:
+        return "NT202" if self.quaternion else "NT201"
+
+
+# The catalog's list. `Quaternion` is Ogre's (angle, axis) and Godot's (axis, angle): both are
+# tried, and the arguments say which one fits.
+KNOWN_BUILDERS: tuple[Builder, ...] = (
+    Builder("angleAxis", 2, 0, 1, True, "glm"),
+    Builder("rotate", 3, 1, 2, False, "glm"),
+    Builder("rotate", 2, 0, 1, False, "glm"),  # gtx/transform.hpp: rotate(angle, axis)
+    Builder("AngleAxisf", 2, 0, 1, False, "eigen"),
+    Builder("AngleAxisd", 2, 0, 1, False, "eigen"),
+    Builder("AngleAxis", 2, 0, 1, False, "eigen"),
+    Builder("Quaternion", 2, 0, 1, True, "ogre"),
+    Builder("FromAngleAxis", 2, 0, 1, True, "ogre"),
+    Builder("QuaternionFromAxisAngle", 2, 1, 0, True, "raylib"),
+    Builder("MatrixRotate", 2, 1, 0, False, "raylib"),
+    Builder("Quaternion", 2, 1, 0, True, "godot"),
+    Builder("Basis", 2, 1, 0, False, "godot"),
+    Builder("FQuat", 2, 1, 0, True, "unreal"),
+    Builder("XMQuaternionRotationAxis", 2, 1, 0, True, "directxmath"),
+    Builder("XMQuaternionRotationNormal", 2, 1, 0, True, "directxmath"),
+    Builder("XMMatrixRotationAxis", 2, 1, 0, False, "directxmath"),
+    Builder("XMMatrixRotationNormal", 2, 1, 0, False, "directxmath"),
+    Builder("btQuaternion", 2, 1, 0, True, "bullet"),
+    Builder("setRotation", 2, 1, 0, True, "bullet"),
+    Builder("setFromAxisAngle", 2, 1, 0, True, "threejs"),
+)
+
+# Libraries with a trig-free from-to rotation this machine cannot compile, what it is called,
+# and what was checked in its source (bench/README and the rule docs cite the same).
+LIBRARY_FROM_TO: dict[str, tuple[str, str]] = {
+    "ogre": ("a.getRotationTo(b)", "Ogre's Vector3::getRotationTo normalizes both vectors and builds "
+             "(1 + d, a×b) through a square root (Stan Melax), with a π turn about a generated axis "
+             "when d < 1e-6 - 1 (checked in its source)"),
+    "raylib": ("QuaternionFromVector3ToVector3(a, b)", "raylib's QuaternionFromVector3ToVector3 normalizes "
+               "(1 + a·b, a×b) and needs unit inputs; it has no anti-parallel case (checked in its source)"),
+    "bullet": ("shortestArcQuat(a, b)", "Bullet's shortestArcQuat needs unit inputs and builds "
+               "(a×b / s, s/2), s = sqrt(2(1 + a·b)), with btPlaneSpace1 for the anti-parallel case "
+               "(checked in its source)"),
+    "godot": ("Quaternion(a, b)", "Godot's Quaternion(from, to) constructor was not checked here"),
+    "unreal": ("FQuat::FindBetweenNormals(a, b)", "Unreal's FQuat::FindBetweenNormals was checked only in "
+               "re-implementations (normalize(1 + a·b, a×b)), not in Epic's source"),
+    "directxmath": ("", "DirectXMath has no from-to rotation"),
+    "threejs": ("q.setFromUnitVectors(a, b)", "three.js is JavaScript: notrig does not check it"),
+}
+
+_HEADER = "trigfree.h"
+
+# --- numbers: what an expression computes ---------------------------------------------------
+
+
+class _Unknown(Exception):
+    """The interpreter met something it does not model: the candidate is not judged."""
+
+
+_SWIZZLE = {c: i for group in ("xyzw", "rgba", "stpq") for i, c in enumerate(group)}
+_GETTERS = {"x": 0, "y": 1, "z": 2, "w": 3, "getX": 0, "getY": 1, "getZ": 2, "getW": 3}
+_MAX_DEPTH = 40
+
+Value = "float | np.ndarray"
+
+
+def _normalize(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v)
+
+
+_MATH: dict[str, Callable[..., object]] = {
+    "acos": lambda x: np.arccos(x), "asin": lambda x: np.arcsin(x), "cos": np.cos, "sin": np.sin,
+    "tan": np.tan, "sqrt": np.sqrt, "inversesqrt": lambda x: 1 / np.sqrt(x), "abs": np.abs,
+    "dot": lambda a, b: float(np.dot(a, b)), "cross": lambda a, b: np.cross(a, b),
+    "normalize": _normalize, "length": lambda v: float(np.linalg.norm(v)),
+    "clamp": lambda x, lo, hi: np.minimum(np.maximum(x, lo), hi),
+    "saturate": lambda x: np.minimum(np.maximum(x, 0.0), 1.0),
+    "min": np.minimum, "max": np.maximum, "radians": np.radians, "degrees": np.degrees,
+}
+_PASS_THROUGH = frozenset({"Radian", "Ogre::Radian", "static_cast", "float", "double"})
+
+
+class Evaluator:
+    """Evaluates expressions of one file numerically, with some of them bound to values."""
+
+    def __init__(self, ctx: FileContext, bound: list[tuple[Node, np.ndarray]]) -> None:
+        self.ctx = ctx
+        self.bound = bound
+        self.through: list[SeenThrough] = []
+        self.depth = 0
+
+    def value(self, node: Node, env: dict[str, object] | None = None) -> object:
+        self.depth += 1
+        try:
+            if self.depth > _MAX_DEPTH:
+                raise _Unknown("too deep")
+            return self._value(strip_parens(node), env)
+        finally:
+            self.depth -= 1
+
+    def _value(self, node: Node, env: dict[str, object] | None) -> object:
+        if env is None:
+            for bound, vector in self.bound:
+                if same_expression(bound, node):
+                    return vector
+        kind = node.type
+        if kind == "number_literal" or (kind == "unary_expression" and number_value(node) is not None):
+            value = number_value(node)
+            if value is None:
+                raise _Unknown(text(node))
+            return value
+        if kind == "identifier":
+            return self._identifier(node, env)
+        if kind == "unary_expression":
+            op = node.child_by_field_name("operator")
+            arg = self.value(node.child_by_field_name("argument"), env)
+            if op is not None and op.type == "-":
+                return -np.asarray(arg) if isinstance(arg, np.ndarray) else -float(arg)  # type: ignore[arg-type]
+            if op is not None and op.type == "+":
+                return arg
+            raise _Unknown(text(node))
+        if kind == "binary_expression":
+            return self._binary(node, env)
+        if kind == "field_expression":
+            return self._field(node, env)
+        if kind == "subscript_expression":
+            base = self.value(node.child_by_field_name("argument"), env)
+            index = node.child_by_field_name("indices") or node.child_by_field_name("index")
+            k = number_value(index.named_children[0] if index is not None and index.type == "subscript_argument_list"
+                             and index.named_children else index) if index is not None else None
+            if not isinstance(base, np.ndarray) or k is None or not 0 <= int(k) < base.size:
+                raise _Unknown(text(node))
+            return float(base[int(k)])
+        if kind == "call_expression":
+            return self._call(node, env)
+        if kind in ("compound_literal_expression",):
+            init = node.child_by_field_name("value") or next(
+                (c for c in node.named_children if c.type == "initializer_list"), None)
+            if init is None:
+                raise _Unknown(text(node))
+            return self.value(init, env)
+        if kind == "initializer_list":
+            return _concat([self.value(c, env) for c in node.named_children if c.type != "comment"])
+        if kind == "cast_expression":
+            return self.value(node.child_by_field_name("value"), env)
+        raise _Unknown(kind)
+
+    def _identifier(self, node: Node, env: dict[str, object] | None) -> object:
+        name = text(node)
+        if env is not None:
+            if name in env:
+                return env[name]
+            raise _Unknown(name)
+        seen = self.ctx.facts.see_through(node)
+        if seen is None:
+            raise _Unknown(name)
+        self.through.append(seen)
+        return self.value(seen.value)
+
+    def _binary(self, node: Node, env: dict[str, object] | None) -> object:
+        op = node.child_by_field_name("operator")
+        left = self.value(node.child_by_field_name("left"), env)
+        right = self.value(node.child_by_field_name("right"), env)
+        kind = op.type if op is not None else ""
+        with np.errstate(all="ignore"):
+            if kind == "+":
+                return np.add(left, right)
+            if kind == "-":
+                return np.subtract(left, right)
+            if kind == "*":
+                return np.multiply(left, right)
+            if kind == "/":
+                return np.divide(left, right)
+        raise _Unknown(kind)
+
+    def _field(self, node: Node, env: dict[str, object] | None) -> object:
+        base = self.value(node.child_by_field_name("argument"), env)
+        name = text(node.child_by_field_name("field"))
+        if not isinstance(base, np.ndarray) or not name or any(c not in _SWIZZLE for c in name):
+            raise _Unknown(name)
+        picks = [_SWIZZLE[c] for c in name]
+        if max(picks) >= base.size:
+            raise _Unknown(name)
+        return float(base[picks[0]]) if len(picks) == 1 else base[picks].astype(float)
+
+    def _call(self, node: Node, env: dict[str, object] | None) -> object:
+        info = self.ctx.matcher.callee(node)
+        fn = node.child_by_field_name("function")
+        if info.name in _MATH:
+            args = [self.value(a, env) for a in info.args]
+            with np.errstate(all="ignore"):
+                return _MATH[info.name](*args)
+        raw = " ".join(text(fn).split()) if fn is not None else ""
+        if fn is not None and fn.type == "field_expression" and info.raw in _GETTERS and not info.args:
+            base = self.value(fn.child_by_field_name("argument"), env)
+            if isinstance(base, np.ndarray) and _GETTERS[info.raw] < base.size:
+                return float(base[_GETTERS[info.raw]])
+            raise _Unknown(raw)
+        if raw in _PASS_THROUGH and len(info.args) == 1:
+            return self.value(info.args[0], env)
+        if raw in ("Degree", "Ogre::Degree") and len(info.args) == 1:
+            return np.radians(self.value(info.args[0], env))
+        definition = self.ctx_functions().get(raw.split("::")[-1])
+        if definition is not None:
+            return self._inline(definition, [self.value(a, env) for a in info.args])
+        if info.constructor or VALUE_TYPE.match(raw) or re.match(r"^(?:\w+::)*[A-Z]\w*$", raw):
+            if not info.args:
+                raise _Unknown(raw)
+            parts = [self.value(a, env) for a in info.args]
+            if len(parts) == 1 and not isinstance(parts[0], np.ndarray):
+                raise _Unknown(raw)  # vec3(s): a splat, whose size the call does not say
+            return _concat(parts)
+        raise _Unknown(raw)
+
+    def ctx_functions(self) -> dict[str, Node]:
+        return file_functions(self.ctx)
+
+    def _inline(self, definition: Node, args: list[object]) -> object:
+        """The value a call of a function of this file returns: its body is declarations
+        and one return."""
+        names = [p for _, p, _ in parameters(definition)]
+        if len(names) != len(args):
+            raise _Unknown("arity")
+        env: dict[str, object] = dict(zip(names, args))
+        body = definition.child_by_field_name("body")
+        for statement in body.named_children if body is not None else ():
+            if statement.type == "comment":
+                continue
+            if statement.type == "declaration":
+                for declarator in statement.children_by_field_name("declarator"):
+                    if declarator.type != "init_declarator":
+                        raise _Unknown("declaration without a value")
+                    name = text(declarator.child_by_field_name("declarator"))
+                    value = declarator.child_by_field_name("value")
+                    env[name] = self.value(value, env)
+                continue
+            if statement.type == "return_statement":
+                expr = next((c for c in statement.named_children if c.type != "comment"), None)
+                if expr is None:
+                    raise _Unknown("return")
+                return self.value(expr, env)
+            raise _Unknown(statement.type)
+        raise _Unknown("no return")
+
+
+def _concat(parts: list[object]) -> np.ndarray:
+    return np.concatenate([np.atleast_1d(np.asarray(p, dtype=float)).ravel() for p in parts])
+
+
+_FILE_FUNCTIONS: "weakref.WeakKeyDictionary[FileContext, dict[str, Node]]" = weakref.WeakKeyDictionary()
+
+
+def file_functions(ctx: FileContext) -> dict[str, Node]:
+    """Functions defined in the file, by plain name (the first definition of each)."""
+    found = _FILE_FUNCTIONS.get(ctx)
+    if found is None:
+        found = {}
+        for node in nodes_of_types(ctx.tree.language, ctx.root, frozenset({"function_definition"})):
+            name = function_name(node)
+            if name:
+                found.setdefault(name.split("::")[-1], node)
+        _FILE_FUNCTIONS[ctx] = found
+    return found
+
+
+def function_name(definition: Node) -> str:
+    declarator = definition.child_by_field_name("declarator")
+    while declarator is not None and declarator.type != "function_declarator":
+        declarator = declarator.child_by_field_name("declarator")
+    name = declarator.child_by_field_name("declarator") if declarator is not None else None
+    return text(name) if name is not None else ""
+
+
+def parameters(definition: Node) -> list[tuple[str, str, Node]]:
+    """(type, name, node) of each parameter of a function definition."""
+    declarator = definition.child_by_field_name("declarator")
+    while declarator is not None and declarator.type != "function_declarator":
+        declarator = declarator.child_by_field_name("declarator")
+    params = declarator.child_by_field_name("parameters") if declarator is not None else None
+    out = []
+    for p in params.named_children if params is not None else ():
+        if p.type != "parameter_declaration":
+            continue
+        type_node = p.child_by_field_name("type")
+        ident = p.child_by_field_name("declarator")
+        while ident is not None and ident.type != "identifier":
+            ident = ident.child_by_field_name("declarator") or next(
+                (c for c in ident.named_children if c.type == "identifier"), None)
+        out.append((text(type_node) if type_node is not None else "", text(ident) if ident is not None else "", p))
+    return out
+
+
+def return_type(definition: Node) -> str:
+    type_node = definition.child_by_field_name("type")
+    return " ".join(text(type_node).split()) if type_node is not None else ""
+
+
+# --- the rotation a candidate should compute ------------------------------------------------
+
+# Two pairs of unit vectors, far from parallel and from each other's axes, with distinct
+# components: a layout or sign mistake cannot match by accident.
+_PAIRS = (
+    (np.array([0.3, -0.5, 0.8]), np.array([-0.6, 0.2, 0.7])),
+    (np.array([0.9, 0.1, -0.4]), np.array([0.2, 0.95, 0.3])),
+)
+_TOLERANCE = 1e-9
+
+
+def _unit_pairs() -> list[tuple[np.ndarray, np.ndarray]]:
+    return [(_normalize(a), _normalize(b)) for a, b in _PAIRS]
+
+
+def rotation_matrix(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """R with R·a = b, about a×b (Rodrigues)."""
+    n = _normalize(np.cross(a, b))
+    theta = np.arccos(np.dot(a, b))
+    k = np.array([[0, -n[2], n[1]], [n[2], 0, -n[0]], [-n[1], n[0], 0]])
+    return np.eye(3) + np.sin(theta) * k + (1 - np.cos(theta)) * (k @ k)
+
+
+def quaternion_wxyz(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    n = _normalize(np.cross(a, b))
+    half = np.arccos(np.dot(a, b)) / 2
+    return np.concatenate([[np.cos(half)], np.sin(half) * n])
+
+
+# What a flat list of components can equal: the rotation taking a onto b as a matrix row by
+# row or column by column, or as a quaternion w first or last.
+_LAYOUTS: dict[str, Callable[[np.ndarray, np.ndarray], np.ndarray]] = {
+    "rows": lambda a, b: rotation_matrix(a, b).ravel(),
+    "cols": lambda a, b: rotation_matrix(a, b).T.ravel(),
+    "wxyz": quaternion_wxyz,
+    "xyzw": lambda a, b: np.roll(quaternion_wxyz(a, b), -1),
+}
+
+
+def _layout(values: list[np.ndarray], pairs: list[tuple[np.ndarray, np.ndarray]],
+            forward_first: bool = True) -> tuple[str, bool] | None:
+    """(layout, forward): what the values are, the rotation taking a onto b (forward) or b
+    onto a. R(b→a) is R(a→b) transposed, so a matrix matches both ways: the direction
+    tried first wins (the axis' sign, where a builder's arguments say it)."""
+    for forward in (forward_first, not forward_first):
+        for name, expected in _LAYOUTS.items():
+            if all(_close(v, expected(a, b) if forward else expected(b, a)) for v, (a, b) in zip(values, pairs)):
+                return name, forward
+    return None
+
+
+def _close(value: np.ndarray, expected: np.ndarray) -> bool:
+    return value.shape == expected.shape and bool(np.allclose(value, expected, atol=_TOLERANCE, rtol=0))
+
+
+# --- finding acos(dot(a, b)) ----------------------------------------------------------------
+
+
+def _find_call(ctx: FileContext, node: Node, name: str, budget: list[int]) -> Node | None:
+    """The first call of canonical `name` in `node`, looking through stable locals."""
+    stack = [node]
+    while stack and budget[0] > 0:
+        budget[0] -= 1
+        current = stack.pop()
+        if current.type == "call_expression" and ctx.matcher.callee(current).name == name:
+            return current
+        if current.type == "identifier":
+            seen = ctx.facts.see_through(current)
+            if seen is not None:
+                stack.append(seen.value)
+            continue
+        stack.extend(reversed(current.named_children))
+    return None
+
+
+def acos_dot_operands(ctx: FileContext, node: Node) -> tuple[Node, Node] | None:
+    """The vectors a, b of an `acos(dot(a, b))` that `node` computes from, if any."""
+    budget = [400]
+    acos = _find_call(ctx, node, "acos", budget)
+    if acos is None:
+        return None
+    args = ctx.matcher.callee(acos).args
+    dot = _find_call(ctx, args[0], "dot", budget) if args else None
+    if dot is None:
+        return None
+    operands = ctx.matcher.callee(dot).args
+    return (operands[0], operands[1]) if len(operands) == 2 else None
+
+
+def _contains_acos(ctx: FileContext, node: Node) -> bool:
+    return _find_call(ctx, node, "acos", [400]) is not None
+
+
+# --- what was found -------------------------------------------------------------------------
+
+
+@dataclass
+class Candidate:
+    code: str
+    node: Node  # the expression replaced
+    a: Node
+    b: Node
+    layout: str  # "rows"/"cols"/"wxyz"/... for values; "builder" for opaque builders
+    forward: bool  # the rotation takes a onto b (else b onto a)
+    through: list[SeenThrough]
+    builder: Builder | None = None
+    type_text: str = ""  # the result type a generic rewrite builds
+
+    @property
+    def source(self) -> Node:
+        return self.a if self.forward else self.b
+
+    @property
+    def target(self) -> Node:
+        return self.b if self.forward else self.a
+
+
+def _angle_vars(ctx: FileContext, through: list[SeenThrough]) -> list[Variable]:
+    found: list[Variable] = []
+    for seen in through:
+        if seen.variable not in found and _contains_acos(ctx, seen.value):
+            found.append(seen.variable)
+    return found
+
+
+def angle_used_elsewhere(ctx: FileContext, node: Node, through: list[SeenThrough]) -> bool:
+    """Whether a local holding the angle (or a function of it) is read outside the rotation:
+    returned, stored, printed, or fed to something else (a slerp). Then the angle is wanted
+    as an angle and the trigonometry is legitimate."""
+    inside = [(node.start_byte, node.end_byte)] + [(s.value.start_byte, s.value.end_byte) for s in through]
+    for var in _angle_vars(ctx, through):
+        for read in var.reads:
+            if not any(a <= read.start_byte < b for a, b in inside):
+                return True
+    return False
+
+
+# --- the rule -------------------------------------------------------------------------------
+
+
+def _builder_tail(ctx: FileContext, call: Node) -> str:
+    fn = call.child_by_field_name("function")
+    if fn is None:
+        return ""
+    if fn.type == "field_expression":
+        return text(fn.child_by_field_name("field"))
+    raw = re.sub(r"<[^<>]*>$", "", " ".join(text(fn).split()).replace(" ", ""))
+    return raw.split("::")[-1]
+
+
+def _angle_param_index(params: list[tuple[str, str, Node]]) -> tuple[int, int, bool] | None:
+    """(angle, axis, degrees) positions of a file function named for an axis and an angle."""
+    scalars = [i for i, (t, _, _) in enumerate(params) if re.search(r"\b(?:float|double|half|Real|real|btScalar|f32|f64)\b", t)]
+    vectors = [i for i, (t, _, _) in enumerate(params) if i not in scalars]
+    if len(scalars) != 1 or len(vectors) != 1:
+        return None
+    name = params[scalars[0]][1].lower()
+    return scalars[0], vectors[0], "deg" in name
+
+
+def _config_builders(ctx: FileContext, rule: type[Rule]) -> list[Builder]:
+    out = []
+    for spec in ctx.option(rule, "axis-angle-functions") or ():
+        m = _SPEC.match(spec) if isinstance(spec, str) and not spec_problem(spec) else None
+        if m is None:
+            continue
+        params = [p.strip() for p in m.group(3).split(",")]
+        angle = next(i for i, p in enumerate(params) if p in ("angle", "degrees"))
+        name = m.group(2).split("::")[-1]
+        quaternion = (m.group(1) or "matrix").startswith("quat")
+        out.append(Builder(name, len(params), angle, params.index("axis"), quaternion, "config",
+                           params[angle] == "degrees", file_functions(ctx).get(name)))
+    return out
+
+
+def _file_builders(ctx: FileContext) -> list[Builder]:
+    out = []
+    for name, definition in file_functions(ctx).items():
+        lower = name.lower()
+        if "axis" not in lower or "angle" not in lower:
+            continue
+        params = parameters(definition)
+        positions = _angle_param_index(params)
+        if positions is None:
+            continue
+        angle, axis, degrees = positions
+        quaternion = bool(re.search(r"quat", return_type(definition), re.I))
+        out.append(Builder(name, len(params), angle, axis, quaternion, "file", degrees, definition))
+    return out
+
+
+_CLAIMS: "weakref.WeakKeyDictionary[FileContext, list[Candidate]]" = weakref.WeakKeyDictionary()
+
+
+def candidates(ctx: FileContext, rule: type[Rule]) -> list[Candidate]:
+    """Every rotation built through an angle in the file (both codes), computed once."""
+    found = _CLAIMS.get(ctx)
+    if found is None:
+        found = _CLAIMS[ctx] = list(_scan(ctx, rule)) if b"acos" in ctx.src else []
+    return found
+
+
+def claimed_by_rotation(ctx: FileContext, node: Node) -> bool:
+    """Whether `node` is part of a rotation NT201/NT202 report (the rotation itself, or the
+    initializer of a local holding its angle): an NT1 round trip inside it is the same smell,
+    reported once, with the fix that removes the angle altogether."""
+    if b"acos" not in ctx.src:
+        return False
+    for c in candidates(ctx, AxisAngleFromVectors):
+        spans = [(c.node.start_byte, c.node.end_byte)]
+        spans += [(s.value.start_byte, s.value.end_byte) for s in c.through if _contains_acos(ctx, s.value)]
+        if any(a <= node.start_byte and node.end_byte <= b for a, b in spans):
+            return True
+    return False
+
+
+def _scan(ctx: FileContext, rule: type[Rule]) -> Iterator[Candidate]:
+    builders: dict[str, list[Builder]] = {}
+    for b in (*_config_builders(ctx, rule), *_file_builders(ctx), *KNOWN_BUILDERS):
+        builders.setdefault(b.name, []).append(b)
+    taken: list[Candidate] = []
+    for call in ctx.calls(None):
+        options = builders.get(_builder_tail(ctx, call))
+        if not options:
+            continue
+        for builder in options:
+            found = _builder_call(ctx, call, builder)
+            if found is not None:
+                taken.append(found)
+                break
+    for node in _value_candidates(ctx):
+        if any(c.node.start_byte <= node.start_byte and node.end_byte <= c.node.end_byte for c in taken):
+            continue
+        found = _by_value(ctx, node)
+        if found is not None:
+            taken = [c for c in taken if not (node.start_byte <= c.node.start_byte and c.node.end_byte <= node.end_byte)]
+            taken.append(found)
+    taken.sort(key=lambda c: c.node.start_byte)
+    yield from (c for c in taken if not angle_used_elsewhere(ctx, c.node, c.through))
+
+
+def _builder_call(ctx: FileContext, call: Node, builder: Builder) -> Candidate | None:
+    args = ctx.matcher.callee(call).args
+    if len(args) != builder.nargs:
+        return None
+    operands = acos_dot_operands(ctx, args[builder.angle])
+    if operands is None:
+        return None
+    pairs = _unit_pairs()
+    through: list[SeenThrough] = []
+    signs = set()
+    for a, b in pairs:
+        ev = Evaluator(ctx, [(operands[0], a), (operands[1], b)])
+        try:
+            angle = ev.value(args[builder.angle])
+            axis = ev.value(args[builder.axis])
+        except _Unknown:
+            return None
+        expected = np.arccos(np.dot(a, b))
+        if builder.degrees:
+            expected = np.degrees(expected)
+        if not isinstance(axis, np.ndarray) or axis.shape != (3,) or not np.isclose(float(angle), expected, atol=1e-9):
+            return None
+        direction = _normalize(np.cross(a, b))
+        unit = axis / np.linalg.norm(axis)
+        if np.allclose(unit, direction, atol=1e-9):
+            signs.add(True)
+        elif np.allclose(unit, -direction, atol=1e-9):
+            signs.add(False)
+        else:
+            return None
+        through = ev.through
+    if len(signs) != 1:
+        return None
+    forward = signs.pop()
+    layout = "builder"
+    type_text = ""
+    code = builder.code
+    if builder.definition is not None:
+        # A function of this file: what it returns decides the layout of the rewrite.
+        values = []
+        for a, b in pairs:
+            ev = Evaluator(ctx, [(operands[0], a), (operands[1], b)])
+            try:
+                values.append(np.atleast_1d(np.asarray(ev.value(call), dtype=float)))
+            except _Unknown:
+                values = []
+                break
+        found = _layout(values, pairs, forward) if values else None
+        if found is not None:
+            layout, forward = found
+            code = "NT202" if layout in ("wxyz", "xyzw") else "NT201"
+        else:
+            layout = "opaque"
+        type_text = return_type(builder.definition)
+    return Candidate(code, call, operands[0], operands[1], layout, forward, through, builder, type_text)
+
+
+def _value_candidates(ctx: FileContext) -> Iterator[Node]:
+    """Expressions that may build a rotation by hand: constructors and brace lists."""
+    for call in ctx.calls(None):
+        info = ctx.matcher.callee(call)
+        raw = " ".join(text(call.child_by_field_name("function")).split())
+        if len(info.args) >= 2 and (info.constructor or VALUE_TYPE.match(raw)) and raw not in file_functions(ctx):
+            yield call
+    kinds = frozenset({"compound_literal_expression", "initializer_list"})
+    for node in nodes_of_types(ctx.tree.language, ctx.root, kinds):
+        if node.type == "initializer_list" and (node.parent is None or node.parent.type not in ("return_statement", "init_declarator")):
+            continue
+        yield node
+
+
+def _value_type(ctx: FileContext, node: Node) -> str:
+    """The type a hand-built value has, as written (`Quat`, `glm::quat`, `Mat3`)."""
+    if node.type == "call_expression":
+        return " ".join(text(node.child_by_field_name("function")).split())
+    if node.type == "compound_literal_expression":
+        t = node.child_by_field_name("type")
+        return " ".join(text(t).split()) if t is not None else ""
+    parent = node.parent
+    if parent is not None and parent.type == "return_statement":
+        function = ctx.facts.function_of(node)
+        return return_type(function) if function is not None else ""
+    if parent is not None and parent.type == "init_declarator" and parent.parent is not None:
+        t = parent.parent.child_by_field_name("type")
+        return " ".join(text(t).split()) if t is not None else ""
+    return ""
+
+
+def _by_value(ctx: FileContext, node: Node) -> Candidate | None:
+    operands = acos_dot_operands(ctx, node)
+    if operands is None:
+        return None
+    pairs = _unit_pairs()
+    values = []
+    through: list[SeenThrough] = []
+    for a, b in pairs:
+        ev = Evaluator(ctx, [(operands[0], a), (operands[1], b)])
+        try:
+            values.append(np.atleast_1d(np.asarray(ev.value(node), dtype=float)))
+        except _Unknown:
+            return None
+        through = ev.through
+    found = _layout(values, pairs)
+    if found is None:
+        return None
+    layout, forward = found
+    code = "NT202" if layout in ("wxyz", "xyzw") else "NT201"
+    return Candidate(code, node, operands[0], operands[1], layout, forward, through, None, _value_type(ctx, node))
+
+
+# --- fixes ----------------------------------------------------------------------------------
+
+_ANTIPARALLEL = ("the rotation is rebuilt from dot and cross alone: near anti-parallel vectors it "
+                 "turns about another axis perpendicular to both (any is right, the original's is "
+                 "noise there), and it assumes unit vectors, as acos(dot(a, b)) does")
+
+
+def _is_unit(ctx: FileContext, node: Node) -> bool:
+    """Whether the value is known to be unit length: a normalize() (maybe through locals)."""
+    resolved = ctx.matcher.resolved(node)
+    return resolved.type == "call_expression" and ctx.matcher.callee(resolved).name == "normalize"
+
+
+def _reference_definition(ctx: FileContext, name: str) -> str | None:
+    try:
+        from notrig.rules.reference import definition  # type: ignore[attr-defined]
+    except ImportError:
+        return None
+    try:
+        text_ = definition(ctx.language.name, name)
+    except (KeyError, ValueError):
+        return None
+    # Helpers another pasted function already brought in are not pasted twice.
+    blocks = re.findall(r"^// trigfree:begin (\w+)\n.*?^// trigfree:end \1\n", text_, re.MULTILINE | re.DOTALL)
+    if not blocks:
+        return text_
+    kept = [m.group(0) for m in re.finditer(r"^// trigfree:begin (\w+)\n.*?^// trigfree:end \1\n", text_, re.MULTILINE | re.DOTALL)
+            if f"// trigfree:begin {m.group(1)}\n".encode() not in ctx.src]
+    return "\n".join(kept)
+
+
+def _include_edit(ctx: FileContext, header: str) -> Edit | None:
+    return ctx.helper(header, "", header)
+
+
+def _dead(ctx: FileContext, through: list[SeenThrough]) -> tuple:
+    dead = []
+    seen: set[int] = set()
+    for s in through:
+        if id(s.variable) in seen:
+            continue
+        seen.add(id(s.variable))
+        removal = declaration_removal(s.variable, ctx.src, ctx.dialect)
+        if removal is not None:
+            dead.append(removal)
+    return tuple(dead)
+
+
+@dataclass(frozen=True)
+class Rewrite:
+    content: str
+    applicability: Applicability
+    reason: str
+    helper: Edit | None = None
+
+
+def _rewrite(ctx: FileContext, c: Candidate) -> Rewrite:
+    src, dst = text(c.source), text(c.target)
+    unit = _is_unit(ctx, c.source) and _is_unit(ctx, c.target)
+    library = c.builder.library if c.builder is not None else _library_of_type(c.type_text)
+    cpp = "std::" in ctx.dialect.namespaces
+    if library == "glm" and cpp:
+        return _glm_rewrite(ctx, c, src, dst, unit)
+    if library == "eigen" and cpp:
+        return _eigen_rewrite(ctx, c, src, dst)
+    if library in LIBRARY_FROM_TO:
+        api, checked = LIBRARY_FROM_TO[library]
+        if not api:
+            return Rewrite("", DISPLAY, f"{checked}: build the rotation with the reference function "
+                                         "(`notrig reference`)")
+        call = api.replace("a", src, 1).replace("b", dst, 1) if api.startswith("a.") else \
+            api.replace("(a, b)", f"({src}, {dst})")
+        return Rewrite(call, DISPLAY, f"{checked}; the library is not installed here, so the rewrite "
+                                      "cannot be compiled and run")
+    if c.layout in ("builder", "opaque"):
+        why = "its body could not be evaluated" if c.layout == "opaque" else "it is not defined in this file"
+        return Rewrite("", DISPLAY, f"the layout and sign convention of `{c.builder.name if c.builder else ''}` "
+                                    f"cannot be known ({why}): use the reference function that matches it")
+    if ctx.dialect.helper_style == "paste":
+        return _shader_rewrite(ctx, c, src, dst, unit)
+    if not cpp or not c.type_text:
+        return Rewrite("", DISPLAY, "the C reference functions write into an array "
+                                    "(`trigfree_rotation_align(from, to, out)`): declare one and call it")
+    quat = "quat_from_to_unit" if unit else "quat_from_to"
+    function = {"rows": "rotation_align_rows", "cols": "rotation_align_cols",
+                "wxyz": f"{quat}_wxyz", "xyzw": f"{quat}_xyzw"}[c.layout]
+    content = f"trigfree::{function}<{c.type_text}>({src}, {dst})"
+    return Rewrite(content, UNSAFE, _ANTIPARALLEL + "; needs trigfree.h", _include_edit(ctx, _HEADER))
+
+
+def _library_of_type(type_text: str) -> str:
+    if type_text.startswith("glm::"):
+        return "glm"
+    if type_text.startswith("Eigen::"):
+        return "eigen"
+    return ""
+
+
+def _glm_rewrite(ctx: FileContext, c: Candidate, src: str, dst: str, unit: bool) -> Rewrite:
+    """glm code gets the reference library's glm overloads, not glm::rotation: near anti-parallel
+    vectors glm::rotation returns a quaternion that is not unit (its w = sqrt(2(1 + a·b))/2 has
+    the rounding of 1 + a·b, its vector part does not), so the matrix it casts to is scaled:
+    wrong by up to 71% within 1e-3 rad of π in float (bench/rotations.py, and the fixtures' runs)."""
+    reason = ("the reference function (trigfree.h's glm overload) is used instead of glm::rotation, which "
+              "returns a non-unit quaternion near anti-parallel vectors; " + _ANTIPARALLEL)
+    helper = _include_edit(ctx, _HEADER)
+    quat = f"trigfree::{'quat_from_to_unit' if unit else 'quat_from_to'}({src}, {dst})"
+    matrix = f"trigfree::rotation_align({src}, {dst})"
+    if c.layout in ("wxyz", "builder") and (c.builder is None or c.builder.quaternion):
+        return Rewrite(quat, UNSAFE, reason, helper)
+    if c.builder is not None and c.builder.name == "rotate":
+        args = ctx.matcher.callee(c.node).args
+        if len(args) == 3:
+            base = args[0]
+            if re.search(r"quat", _type_of(ctx, base)):
+                return Rewrite(f"{_operand(base)} * {quat}", UNSAFE, reason, helper)
+            return Rewrite(f"{_operand(base)} * glm::mat4({matrix})", UNSAFE, reason, helper)
+        return Rewrite(f"glm::mat4({matrix})", UNSAFE, reason, helper)
+    if c.layout == "cols" and c.type_text.startswith("glm::mat3"):  # glm's mat3(...) takes columns
+        return Rewrite(matrix, UNSAFE, reason, helper)
+    if c.layout == "rows" and c.type_text.startswith("glm::mat3"):
+        return Rewrite(f"glm::transpose({matrix})", UNSAFE, reason, helper)
+    return Rewrite("", DISPLAY, "a glm value in an unusual layout: build it with trigfree::quat_from_to_unit(a, b)")
+
+
+def _eigen_rewrite(ctx: FileContext, c: Candidate, src: str, dst: str) -> Rewrite:
+    reason = ("Eigen's Quaternion::FromTwoVectors (Geometry/Quaternion.h, setFromTwoVectors) is trig-free, "
+              "normalizes both inputs, and for a·b < -1 + dummy_precision takes the axis from an SVD: a "
+              "different axis than the original's where the vectors are nearly opposite")
+    raw = " ".join(text(c.node.child_by_field_name("function")).split()) if c.node.type == "call_expression" else c.type_text
+    scalar = "d" if re.search(r"d\b|double", raw) else "f"
+    prefix = "Eigen::" if "Eigen::" in raw else ""
+    template = re.search(r"<\s*(\w+)\s*>", raw)
+    quaternion = f"{prefix}Quaternion<{template.group(1)}>" if template else f"{prefix}Quaternion{scalar}"
+    if c.builder is not None or c.layout == "wxyz":
+        return Rewrite(f"{quaternion}::FromTwoVectors({src}, {dst})", UNSAFE, reason)
+    return Rewrite("", DISPLAY, "an Eigen value in an unusual layout: build it with Quaternion::FromTwoVectors(a, b)")
+
+
+def _operand(node: Node) -> str:
+    """`node` as the left operand of `*`."""
+    return text(node) if precedence(node) >= PREC_UNARY else f"({text(node)})"
+
+
+def _type_of(ctx: FileContext, node: Node) -> str:
+    node = strip_parens(node)
+    if node.type == "identifier":
+        var = ctx.facts.variable_of(node)
+        return var.type_text if var is not None else ""
+    if node.type == "call_expression":
+        return text(node.child_by_field_name("function"))
+    return ""
+
+
+def _shader_rewrite(ctx: FileContext, c: Candidate, src: str, dst: str, unit: bool) -> Rewrite:
+    columns = ctx.dialect.matrix_columns
+    if c.layout in ("rows", "cols"):
+        name = "rotation_align"
+        direct = (c.layout == "cols") == columns  # the written list is the mathematical R
+        content = f"{name}({src}, {dst})" if direct else f"transpose({name}({src}, {dst}))"
+    else:
+        name = "quat_from_to_unit" if unit else "quat_from_to"
+        content = f"{name}({src}, {dst})" + ("" if c.layout == "xyzw" else ".wxyz")
+    definition = _reference_definition(ctx, name)
+    if definition is None:
+        return Rewrite(content, DISPLAY, "the reference library's text is not available in this installation "
+                                         "(`notrig reference`)")
+    reason = _ANTIPARALLEL + f"; pastes the reference function {name} once"
+    return Rewrite(content, UNSAFE, reason, ctx.helper(name, definition, _HEADER))
+
+
+def _finding(rule: Rule, ctx: FileContext, c: Candidate) -> Finding:
+    rewrite = _rewrite(ctx, c)
+    what = f"`{' '.join(text(c.node).split())[:70]}`"
+    if rewrite.content:
+        message = f"Replace with `{rewrite.content}`"
+    else:
+        message = "Build the rotation from dot and cross"
+    if rewrite.applicability is DISPLAY or not rewrite.content:
+        fix = ctx.display_only(message, rewrite.reason)
+    else:
+        edits = (Edit(c.node.start_byte, c.node.end_byte, rewrite.content),)
+        if rewrite.helper is not None:
+            edits += (rewrite.helper,)
+        fix = Fix(rewrite.applicability, message, edits, _dead(ctx, c.through), rewrite.reason)
+    kind = "quaternion" if c.code == "NT202" else "rotation"
+    suggestion = f", use `{rewrite.content}`" if rewrite.content else ""
+    text_ = f"A {kind} built through acos(dot(…)): {what} only undoes the angle{suggestion}"
+    return ctx.finding(rule, c.node, text_, fix)
+
+
+_DOC_COMMON = """
+
+    ## How it is found
+    Across the statements of one function, through single-assignment locals: the angle and
+    the axis may be separate variables, clamped or not (`clamp`, `saturate`, `min(max(…))`),
+    normalized or not, the dot and cross operands in either order or negated, in degrees or
+    radians (`degrees(acos(…))` fed to a builder taking degrees). What the code computes is
+    checked numerically on fixed unit vectors (see rules/rotations.py), so an axis that is not
+    the cross product of the same vectors, or an angle from elsewhere, is not a finding. The
+    rule is quiet when a local holding the angle is also read elsewhere (returned, stored,
+    printed, passed to a slerp): the angle is then wanted as an angle.
+
+    Builders: the catalog's list (glm `angleAxis`, `rotate`; Eigen `AngleAxis{f,d}`; Ogre
+    `Quaternion(angle, axis)`, `FromAngleAxis`; raylib `QuaternionFromAxisAngle`,
+    `MatrixRotate`; Godot `Quaternion(axis, angle)`, `Basis`; Unreal `FQuat`; DirectXMath
+    `XMQuaternionRotationAxis/Normal`, `XMMatrixRotationAxis/Normal`; Bullet `btQuaternion`,
+    `setRotation`; three.js `setFromAxisAngle`), any function of the same file whose name holds
+    "axis" and "angle" (its one floating-point parameter is the angle, in degrees when its name
+    holds "deg"), and the option `axis-angle-functions`:
+
+    ```toml
+    [tool.notrig]
+    axis-angle-functions = ["myrot(axis, angle)", "quat make_q(degrees, axis)"]
+    ```
+    one string per builder, `[quat|matrix] NAME(PARAM, ...)` with one parameter `axis` and
+    one `angle` (radians) or `degrees`; `quat` reports NT202, `matrix` (default) NT201.
+
+    NT202 takes what yields a quaternion (quaternion builders, `vec4`/`quat` built from
+    cos(θ/2) and sin(θ/2)·axis), NT201 the rest (matrix builders, Eigen's AngleAxis, Rodrigues'
+    matrix written out): one smell, one finding. The NT1 round trips inside such a rotation
+    (`cos(acos(d))` in Rodrigues' matrix, `cos(acos(d)/2)` in a quaternion) are left to it.
+    """
+
+_FIX_SAFETY = """
+
+    ## Fix safety
+    Unsafe, always: the rewrite assumes unit vectors (as `acos(dot(a, b))` does) and differs
+    where the vectors are nearly opposite, where any axis perpendicular to both is right and
+    the original's axis is rounding noise; a library's own function may also need a header
+    (glm's gtx/quaternion.hpp under GLM_ENABLE_EXPERIMENTAL) or the reference library
+    (`#include "trigfree.h"`, or the function pasted once in a shader).
+    - glm: `glm::rotation(a, b)` (checked in /usr/include/glm/gtx/quaternion.inl: Stan Melax's
+      (s/2, a×b/s), s = sqrt(2(1 + a·b)); unit inputs required; it returns the identity when
+      a·b ≥ 1 - eps, an error up to sqrt(2 eps) = 4.9e-4 rad in float; π about z×a or x×a when
+      a·b < -1 + eps). `glm::rotate(m, angle, axis)` becomes `m * glm::mat4_cast(glm::rotation(a, b))`.
+    - Eigen: `Quaternionf::FromTwoVectors(a, b)` (checked in Eigen/src/Geometry/Quaternion.h:
+      setFromTwoVectors normalizes both inputs, builds (s/2, a×b/s), and below
+      a·b = -1 + dummy_precision takes the axis from a JacobiSVD of [a; b]).
+    - Ogre `a.getRotationTo(b)`, raylib `QuaternionFromVector3ToVector3(a, b)`, Bullet
+      `shortestArcQuat(a, b)` (each checked in its source: trig-free, the same Melax
+      construction; raylib's and Bullet's need unit inputs), Godot `Quaternion(a, b)` and
+      Unreal `FQuat::FindBetweenNormals(a, b)` (not checked in their own sources): display-only,
+      since none is installed here to compile and run the rewrite.
+    - A function of the file (or a hand-built value): its layout is measured by evaluating it,
+      and the rewrite reproduces it: `trigfree::rotation_align_rows<M>(a, b)` / `_cols`,
+      `trigfree::quat_from_to_wxyz<Q>(a, b)` / `_xyzw` in C++; in shaders `rotation_align(a, b)`
+      or `transpose(rotation_align(a, b))` (GLSL's mat3 takes columns, HLSL's float3x3 rows) and
+      `quat_from_to_unit(a, b)` (both inputs normalize() calls) or `quat_from_to(a, b)`, with
+      `.wxyz` for a w-first vec4. Display-only where the body cannot be evaluated, and in C,
+      whose reference functions write into an array.
+    """
+
+
+class AxisAngleFromVectors(Rule):
+    code: ClassVar[str] = "NT201"
+    name: ClassVar[str] = "axis-angle-from-vectors"
+    summary: ClassVar[str] = "`rotate(acos(dot(a,b)), cross(a,b))` → the from-to rotation (`rotation_align(a, b)`)"
+    needs: ClassVar[tuple[bytes, ...]] = (b"acos",)
+    options: ClassVar[dict[str, tuple[type, object]]] = {"axis-angle-functions": (AxisAngleFunctions, ())}
+    __doc__ = """## What it does
+    Finds a rotation matrix (or Eigen's generic AngleAxis) built from an angle `acos(dot(a, b))`
+    and an axis `cross(a, b)`: an axis-angle builder fed both, or Rodrigues' matrix written out
+    from cos θ and sin θ of that angle.
+
+    ## Why is this bad?
+    cos θ is `dot(a, b)` and sin θ is `length(cross(a, b))`: the angle only goes in to come
+    back out. acos costs a transcendental call and, near parallel vectors, loses half the
+    digits (its derivative is infinite at 1), and the builder pays sin and cos back. The
+    rotation taking a onto b is R = c·I + [v]× + v·vᵀ/(1 + c), v = a×b, c = a·b.
+
+    ## Example
+    ```cpp
+    float angle = std::acos(glm::dot(a, b));
+    glm::vec3 axis = glm::normalize(glm::cross(a, b));
+    glm::mat4 r = glm::rotate(glm::mat4(1.0f), angle, axis);
+    ```
+
+    ## Use instead
+    ```cpp
+    glm::mat4 r = glm::mat4(1.0f) * glm::mat4_cast(glm::rotation(a, b));
+    ```
+    Shaders get the reference function: `mat3 r = rotation_align(a, b);`.
+    """ + _DOC_COMMON + _FIX_SAFETY
+
+    def check(self, ctx: FileContext) -> Iterator[Finding]:
+        for c in candidates(ctx, type(self)):
+            if c.code == self.code:
+                yield _finding(self, ctx, c)
+
+
+class QuaternionFromVectors(Rule):
+    code: ClassVar[str] = "NT202"
+    name: ClassVar[str] = "quaternion-from-vectors"
+    summary: ClassVar[str] = "`quat(cos(θ/2), sin(θ/2)·axis)` with θ = acos(dot(u,v)) → `quat_from_to(u, v)`"
+    needs: ClassVar[tuple[bytes, ...]] = (b"acos",)
+    options: ClassVar[dict[str, tuple[type, object]]] = {"axis-angle-functions": (AxisAngleFunctions, ())}
+    __doc__ = """## What it does
+    Finds a quaternion built from `cos(θ/2)` and `sin(θ/2)·axis` with θ = acos(dot(u, v)) and
+    axis = normalize(cross(u, v)) — by hand (components, `vec4`/`quat` constructors,
+    `glm::quat(w, x, y, z)`) or through an axis-angle quaternion builder (`glm::angleAxis`,
+    `QuaternionFromAxisAngle`, …).
+
+    ## Why is this bad?
+    The half-angle formulas give the quaternion from the vectors directly:
+    q = normalize(1 + u·v, u×v) for unit u, v — one square root instead of acos, sin, cos and
+    the normalization of the axis, and no loss of digits near parallel vectors.
+
+    ## Example
+    ```glsl
+    float t = acos(dot(u, v));
+    vec3 axis = normalize(cross(u, v));
+    vec4 q = vec4(axis * sin(t * 0.5), cos(t * 0.5));
+    ```
+
+    ## Use instead
+    ```glsl
+    vec4 q = quat_from_to_unit(u, v);
+    ```
+    with the reference function pasted once; glm code gets `glm::rotation(u, v)`, Eigen code
+    `Quaternionf::FromTwoVectors(u, v)`.
+    """ + _DOC_COMMON + _FIX_SAFETY
+
+    def check(self, ctx: FileContext) -> Iterator[Finding]:
+        for c in candidates(ctx, AxisAngleFromVectors):
+            if c.code == self.code:
+                yield _finding(self, ctx, c)
