@@ -26,17 +26,25 @@ from __future__ import annotations
 
 import re
 import weakref
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
-from typing import Callable, ClassVar, Iterator
+from typing import ClassVar
 
 import numpy as np
-from tree_sitter import Node
-
 from notrig.linter.dataflow import SeenThrough, Variable
 from notrig.linter.fixes import Applicability, Edit, Fix, declaration_removal
 from notrig.linter.patterns import same_expression
 from notrig.linter.rule import FileContext, Finding, Rule
-from notrig.linter.syntax import PREC_UNARY, VALUE_TYPE, nodes_of_types, number_value, precedence, strip_parens, text
+from notrig.linter.syntax import (
+    PREC_UNARY,
+    VALUE_TYPE,
+    nodes_of_types,
+    number_value,
+    precedence,
+    strip_parens,
+    text,
+)
+from tree_sitter import Node
 
 UNSAFE, DISPLAY = Applicability.UNSAFE, Applicability.DISPLAY_ONLY
 
@@ -57,9 +65,9 @@ class AxisAngleFunctions(tuple):
     NT201."""
 
     @classmethod
-    def from_config(cls, value: object) -> "AxisAngleFunctions":
+    def from_config(cls, value: object) -> AxisAngleFunctions:
         if not isinstance(value, (list, tuple)):
-            raise ValueError("must be a list of strings like \"myrot(axis, angle)\"")
+            raise ValueError("must be a list of strings like \"myrot(axis, angle)\"")  # noqa: TRY004 - config reports ValueError
         for item in value:
             problem = spec_problem(item)
             if problem:
@@ -133,17 +141,19 @@ KNOWN_BUILDERS: tuple[Builder, ...] = (
 # Libraries with a trig-free from-to rotation this machine cannot compile, what it is called,
 # and what was checked in its source (bench/README and the rule docs cite the same).
 LIBRARY_FROM_TO: dict[str, tuple[str, str]] = {
-    "ogre": ("a.getRotationTo(b)", "Ogre's Vector3::getRotationTo normalizes both vectors and builds "
-             "(1 + d, a×b) through a square root (Stan Melax), with a π turn about a generated axis "
-             "when d < 1e-6 - 1 (checked in its source)"),
-    "raylib": ("QuaternionFromVector3ToVector3(a, b)", "raylib's QuaternionFromVector3ToVector3 normalizes "
-               "(1 + a·b, a×b) and needs unit inputs; it has no anti-parallel case (checked in its source)"),
-    "bullet": ("shortestArcQuat(a, b)", "Bullet's shortestArcQuat needs unit inputs and builds "
-               "(a×b / s, s/2), s = sqrt(2(1 + a·b)), with btPlaneSpace1 for the anti-parallel case "
-               "(checked in its source)"),
+    "ogre": ("a.getRotationTo(b)", (
+        "Ogre's Vector3::getRotationTo normalizes both vectors and builds (1 + d, a×b) through a square root "
+        "(Stan Melax), with a π turn about a generated axis when d < 1e-6 - 1 (checked in its source)")),
+    "raylib": ("QuaternionFromVector3ToVector3(a, b)", (
+        "raylib's QuaternionFromVector3ToVector3 normalizes (1 + a·b, a×b) and needs unit inputs; it has no "
+        "anti-parallel case (checked in its source)")),
+    "bullet": ("shortestArcQuat(a, b)", (
+        "Bullet's shortestArcQuat needs unit inputs and builds (a×b / s, s/2), s = sqrt(2(1 + a·b)), with "
+        "btPlaneSpace1 for the anti-parallel case (checked in its source)")),
     "godot": ("Quaternion(a, b)", "Godot's Quaternion(from, to) constructor was not checked here"),
-    "unreal": ("FQuat::FindBetweenNormals(a, b)", "Unreal's FQuat::FindBetweenNormals was checked only in "
-               "re-implementations (normalize(1 + a·b, a×b)), not in Epic's source"),
+    "unreal": ("FQuat::FindBetweenNormals(a, b)", (
+        "Unreal's FQuat::FindBetweenNormals was checked only in re-implementations (normalize(1 + a·b, a×b)), "
+        "not in Epic's source")),
     "directxmath": ("", "DirectXMath has no from-to rotation"),
     "threejs": ("q.setFromUnitVectors(a, b)", "three.js is JavaScript: notrig does not check it"),
 }
@@ -347,7 +357,7 @@ def _concat(parts: list[object]) -> np.ndarray:
     return np.concatenate([np.atleast_1d(np.asarray(p, dtype=float)).ravel() for p in parts])
 
 
-_FILE_FUNCTIONS: "weakref.WeakKeyDictionary[FileContext, dict[str, Node]]" = weakref.WeakKeyDictionary()
+_FILE_FUNCTIONS: weakref.WeakKeyDictionary[FileContext, dict[str, Node]] = weakref.WeakKeyDictionary()
 
 
 def file_functions(ctx: FileContext) -> dict[str, Node]:
@@ -581,12 +591,12 @@ def _file_builders(ctx: FileContext) -> list[Builder]:
         if positions is None:
             continue
         angle, axis, degrees = positions
-        quaternion = bool(re.search(r"quat", return_type(definition), re.I))
+        quaternion = bool(re.search(r"quat", return_type(definition), re.IGNORECASE))
         out.append(Builder(name, len(params), angle, axis, quaternion, "file", degrees, definition))
     return out
 
 
-_CLAIMS: "weakref.WeakKeyDictionary[FileContext, list[Candidate]]" = weakref.WeakKeyDictionary()
+_CLAIMS: weakref.WeakKeyDictionary[FileContext, list[Candidate]] = weakref.WeakKeyDictionary()
 
 
 def candidates(ctx: FileContext, rule: type[Rule]) -> list[Candidate]:
@@ -810,7 +820,7 @@ def _rewrite(ctx: FileContext, c: Candidate) -> Rewrite:
     if library == "glm" and cpp:
         return _glm_rewrite(ctx, c, src, dst, unit)
     if library == "eigen" and cpp:
-        return _eigen_rewrite(ctx, c, src, dst)
+        return _eigen_rewrite(ctx, c, src, dst, unit)
     if library in LIBRARY_FROM_TO:
         api, checked = LIBRARY_FROM_TO[library]
         if not api:
@@ -848,7 +858,7 @@ def _glm_rewrite(ctx: FileContext, c: Candidate, src: str, dst: str, unit: bool)
     """glm code gets the reference library's glm overloads, not glm::rotation: near anti-parallel
     vectors glm::rotation returns a quaternion that is not unit (its w = sqrt(2(1 + a·b))/2 has
     the rounding of 1 + a·b, its vector part does not), so the matrix it casts to is scaled:
-    wrong by up to 71% within 1e-3 rad of π in float (bench/rotations.py, and the fixtures' runs)."""
+    wrong by up to 1.7e7 eps near anti-parallel in float (bench/rotations.py)."""
     reason = ("the reference function (trigfree.h's glm overload) is used instead of glm::rotation, which "
               "returns a non-unit quaternion near anti-parallel vectors; " + _ANTIPARALLEL)
     helper = _include_edit(ctx, _HEADER)
@@ -871,18 +881,19 @@ def _glm_rewrite(ctx: FileContext, c: Candidate, src: str, dst: str, unit: bool)
     return Rewrite("", DISPLAY, "a glm value in an unusual layout: build it with trigfree::quat_from_to_unit(a, b)")
 
 
-def _eigen_rewrite(ctx: FileContext, c: Candidate, src: str, dst: str) -> Rewrite:
-    reason = ("Eigen's Quaternion::FromTwoVectors (Geometry/Quaternion.h, setFromTwoVectors) is trig-free, "
-              "normalizes both inputs, and for a·b < -1 + dummy_precision takes the axis from an SVD: a "
-              "different axis than the original's where the vectors are nearly opposite")
-    raw = " ".join(text(c.node.child_by_field_name("function")).split()) if c.node.type == "call_expression" else c.type_text
-    scalar = "d" if re.search(r"d\b|double", raw) else "f"
-    prefix = "Eigen::" if "Eigen::" in raw else ""
-    template = re.search(r"<\s*(\w+)\s*>", raw)
-    quaternion = f"{prefix}Quaternion<{template.group(1)}>" if template else f"{prefix}Quaternion{scalar}"
+def _eigen_rewrite(ctx: FileContext, c: Candidate, src: str, dst: str, unit: bool) -> Rewrite:
+    """Eigen code gets the reference library's Eigen overload, a quaternion (usable where an
+    AngleAxis is: `q * v`, `q.toRotationMatrix()`, `q.matrix()`), not Quaternion::FromTwoVectors:
+    FromTwoVectors does not normalize the quaternion it builds (s/2, a×b/s), so the rounding of
+    1 + a·b scales the rotation, and below a·b = -1 + dummy_precision its SVD axis has either
+    sign, which maps a onto b only up to twice π minus the angle (bench/rotations.py)."""
+    reason = ("the reference function (trigfree.h's Eigen overload) is used instead of "
+              "Quaternion::FromTwoVectors, which is off by up to 1.7e4 eps in float where a·b nears -1; "
+              + _ANTIPARALLEL)
+    helper = _include_edit(ctx, _HEADER)
     if c.builder is not None or c.layout == "wxyz":
-        return Rewrite(f"{quaternion}::FromTwoVectors({src}, {dst})", UNSAFE, reason)
-    return Rewrite("", DISPLAY, "an Eigen value in an unusual layout: build it with Quaternion::FromTwoVectors(a, b)")
+        return Rewrite(f"trigfree::{'quat_from_to_unit' if unit else 'quat_from_to'}({src}, {dst})", UNSAFE, reason, helper)
+    return Rewrite("", DISPLAY, "an Eigen value in an unusual layout: build it with trigfree::quat_from_to_unit(a, b)")
 
 
 def _operand(node: Node) -> str:
@@ -939,8 +950,7 @@ def _finding(rule: Rule, ctx: FileContext, c: Candidate) -> Finding:
 
 _DOC_COMMON = """
 
-    ## How it is found
-    Across the statements of one function, through single-assignment locals: the angle and
+    **How it is found.** Across the statements of one function, through single-assignment locals: the angle and
     the axis may be separate variables, clamped or not (`clamp`, `saturate`, `min(max(…))`),
     normalized or not, the dot and cross operands in either order or negated, in degrees or
     radians (`degrees(acos(…))` fed to a builder taking degrees). What the code computes is
@@ -975,28 +985,35 @@ _FIX_SAFETY = """
     ## Fix safety
     Unsafe, always: the rewrite assumes unit vectors (as `acos(dot(a, b))` does) and differs
     where the vectors are nearly opposite, where any axis perpendicular to both is right and
-    the original's axis is rounding noise; a library's own function may also need a header
-    (glm's gtx/quaternion.hpp under GLM_ENABLE_EXPERIMENTAL) or the reference library
+    the original's axis is rounding noise; it also needs the reference library
     (`#include "trigfree.h"`, or the function pasted once in a shader).
-    - glm: `glm::rotation(a, b)` (checked in /usr/include/glm/gtx/quaternion.inl: Stan Melax's
-      (s/2, a×b/s), s = sqrt(2(1 + a·b)); unit inputs required; it returns the identity when
-      a·b ≥ 1 - eps, an error up to sqrt(2 eps) = 4.9e-4 rad in float; π about z×a or x×a when
-      a·b < -1 + eps). `glm::rotate(m, angle, axis)` becomes `m * glm::mat4_cast(glm::rotation(a, b))`.
-    - Eigen: `Quaternionf::FromTwoVectors(a, b)` (checked in Eigen/src/Geometry/Quaternion.h:
-      setFromTwoVectors normalizes both inputs, builds (s/2, a×b/s), and below
-      a·b = -1 + dummy_precision takes the axis from a JacobiSVD of [a; b]).
+    - glm and Eigen code get the reference library's overloads for their types:
+      `trigfree::quat_from_to_unit(a, b)` (a glm::quat / Eigen::Quaternionf; `quat_from_to`
+      when the inputs are not normalize() calls) and `trigfree::rotation_align(a, b)` (a
+      glm::mat3); `glm::rotate(m, angle, axis)` becomes `m * glm::mat4(trigfree::rotation_align(a, b))`.
+      Not the libraries' own functions, though both are trig-free: glm::rotation
+      (gtx/quaternion.inl, checked: Stan Melax's (s/2, a×b/s), s = sqrt(2(1 + a·b)), identity
+      when a·b ≥ 1 - eps, a π turn about z×a when a·b < -1 + eps) and Eigen's
+      Quaternion::FromTwoVectors (Geometry/Quaternion.h, checked: setFromTwoVectors normalizes
+      its inputs, then the same construction, and below a·b = -1 + dummy_precision an axis from
+      a JacobiSVD of [a; b]) leave the quaternion unnormalized, so the rounding of 1 + a·b scales
+      the rotation: over uniform directions in float they are off by 1.4e4 and 1.7e4 eps where
+      the acos form is within 74 and the reference within 9; near anti-parallel 1.7e7 (glm) and
+      2.8e6 (Eigen, whose SVD axis also has either sign) where both others are about 4e5, the
+      axis' own conditioning (bench/rotations.py, rules/studies/rotations.json).
     - Ogre `a.getRotationTo(b)`, raylib `QuaternionFromVector3ToVector3(a, b)`, Bullet
       `shortestArcQuat(a, b)` (each checked in its source: trig-free, the same Melax
       construction; raylib's and Bullet's need unit inputs), Godot `Quaternion(a, b)` and
-      Unreal `FQuat::FindBetweenNormals(a, b)` (not checked in their own sources): display-only,
-      since none is installed here to compile and run the rewrite.
+      Unreal `FQuat::FindBetweenNormals(a, b)` (not checked in their own sources): suggested,
+      display-only, since none is installed here to compile and run the rewrite.
     - A function of the file (or a hand-built value): its layout is measured by evaluating it,
       and the rewrite reproduces it: `trigfree::rotation_align_rows<M>(a, b)` / `_cols`,
-      `trigfree::quat_from_to_wxyz<Q>(a, b)` / `_xyzw` in C++; in shaders `rotation_align(a, b)`
-      or `transpose(rotation_align(a, b))` (GLSL's mat3 takes columns, HLSL's float3x3 rows) and
-      `quat_from_to_unit(a, b)` (both inputs normalize() calls) or `quat_from_to(a, b)`, with
-      `.wxyz` for a w-first vec4. Display-only where the body cannot be evaluated, and in C,
-      whose reference functions write into an array.
+      `trigfree::quat_from_to_unit_wxyz<Q>(a, b)` / `_xyzw` (`quat_from_to_…` for inputs not
+      known unit) in C++; in shaders `rotation_align(a, b)` or `transpose(rotation_align(a, b))`
+      (GLSL's mat3 takes columns, HLSL's float3x3 rows) and `quat_from_to_unit(a, b)` or
+      `quat_from_to(a, b)`, with `.wxyz` for a w-first vec4. Display-only where the body cannot
+      be evaluated, for builders named only in the configuration, and in C, whose reference
+      functions write into an array.
     """
 
 
@@ -1009,13 +1026,22 @@ class AxisAngleFromVectors(Rule):
     __doc__ = """## What it does
     Finds a rotation matrix (or Eigen's generic AngleAxis) built from an angle `acos(dot(a, b))`
     and an axis `cross(a, b)`: an axis-angle builder fed both, or Rodrigues' matrix written out
-    from cos θ and sin θ of that angle.
-
+    from cos θ and sin θ of that angle.""" + _DOC_COMMON + """
     ## Why is this bad?
     cos θ is `dot(a, b)` and sin θ is `length(cross(a, b))`: the angle only goes in to come
     back out. acos costs a transcendental call and, near parallel vectors, loses half the
     digits (its derivative is infinite at 1), and the builder pays sin and cos back. The
     rotation taking a onto b is R = c·I + [v]× + v·vᵀ/(1 + c), v = a×b, c = a·b.
+
+    **Against the catalog.** Near parallel vectors the acos form is off by 3.9e3 eps in float (and NaN for 0.8% of unit
+    pairs, 16% when they come out of a float normalize), the fix by 1.5: the catalog's 4.2e3 vs
+    1.3, reproduced. The speed is not: 1.7× on uniform directions and 2.6× where a·b ≥ 0
+    (plain structs, unit inputs, g++ -O2), not 5.6×. The reference function branches on the
+    sign of a·b (the c < 0 side projects and takes a square root, so as to stay a rotation up
+    to anti-parallel), which costs a mispredicted branch half the time on uniform directions,
+    and the loop here turns a point with the matrix in both versions (the catalog does not
+    say how its 5.6× was timed; on the branch-free side this loop gives 2.6×). glm code gains nothing (0.93×): `glm::rotate(m, …)` keeps
+    its 4x4 product, which dominates both versions.
 
     ## Example
     ```cpp
@@ -1026,10 +1052,10 @@ class AxisAngleFromVectors(Rule):
 
     ## Use instead
     ```cpp
-    glm::mat4 r = glm::mat4(1.0f) * glm::mat4_cast(glm::rotation(a, b));
+    glm::mat4 r = glm::mat4(1.0f) * glm::mat4(trigfree::rotation_align(a, b));
     ```
     Shaders get the reference function: `mat3 r = rotation_align(a, b);`.
-    """ + _DOC_COMMON + _FIX_SAFETY
+    """ + _FIX_SAFETY
 
     def check(self, ctx: FileContext) -> Iterator[Finding]:
         for c in candidates(ctx, type(self)):
@@ -1047,12 +1073,17 @@ class QuaternionFromVectors(Rule):
     Finds a quaternion built from `cos(θ/2)` and `sin(θ/2)·axis` with θ = acos(dot(u, v)) and
     axis = normalize(cross(u, v)) — by hand (components, `vec4`/`quat` constructors,
     `glm::quat(w, x, y, z)`) or through an axis-angle quaternion builder (`glm::angleAxis`,
-    `QuaternionFromAxisAngle`, …).
-
+    `QuaternionFromAxisAngle`, …).""" + _DOC_COMMON + """
     ## Why is this bad?
     The half-angle formulas give the quaternion from the vectors directly:
     q = normalize(1 + u·v, u×v) for unit u, v — one square root instead of acos, sin, cos and
     the normalization of the axis, and no loss of digits near parallel vectors.
+
+    **Against the catalog.** The fix is 1.5× faster than the acos form on uniform directions (plain structs, glm and
+    Eigen alike, g++ -O2), not 3.5×: like rotation_align, the reference quaternion branches on
+    the sign of u·v so as to stay exact up to anti-parallel vectors (the flip the catalog asks
+    for), and normalizes; the loop also turns a point in both versions. Near parallel vectors
+    the acos form is off by 3.9e3 eps, the fix by 0.41.
 
     ## Example
     ```glsl
@@ -1065,9 +1096,9 @@ class QuaternionFromVectors(Rule):
     ```glsl
     vec4 q = quat_from_to_unit(u, v);
     ```
-    with the reference function pasted once; glm code gets `glm::rotation(u, v)`, Eigen code
-    `Quaternionf::FromTwoVectors(u, v)`.
-    """ + _DOC_COMMON + _FIX_SAFETY
+    with the reference function pasted once; glm and Eigen code gets the same function's
+    overload for their types, `trigfree::quat_from_to_unit(u, v)`.
+    """ + _FIX_SAFETY
 
     def check(self, ctx: FileContext) -> Iterator[Finding]:
         for c in candidates(ctx, AxisAngleFromVectors):

@@ -47,12 +47,25 @@ NO_COMPILER = {"metal": "no Metal compiler exists on Linux: Metal fixtures are p
 # CUDA-as-C++: NT101 2.12, NT102 5.24, NT103 4.00, NT104 1.91 (the CUDA kernels, which sum
 # several rewritten helpers, give the largest).
 RUN_BOUNDS = {"NT101": 4.0, "NT102": 8.0, "NT103": 8.0, "NT104": 4.0}  # C, C++, CUDA
+# NT201/NT202 (rotations from two vectors): the original's own error near parallel vectors sets
+# the bound. acos of a dot within eps of 1 is off by up to sqrt(2 eps) = 4.9e-4 rad, which is
+# sqrt(2 / eps) = 4096 float eps of a turned point, and the rewrite has no such error (near
+# anti-parallel both are limited by the axis a×b, whose rounding is eps / |a×b|). Measured,
+# 10^5 points, max over the C++ fixtures: with the long double reference (plain structs) NT201
+# 808, NT202 1970 eps; glm and Eigen (their templates take no long double: no reference) NT201
+# 3500, NT202 3750 eps, at points where the original returned the identity for an angle of
+# 5e-4 rad. Twice sqrt(2 / eps):
+RUN_BOUNDS.update({"NT201": 8192.0, "NT202": 8192.0})
 # On llvmpipe the original is far from exact by itself: Mesa's acos/asin/atan are
 # approximations good to about 1e-4 relative, and no wider type has trig functions there to
 # show where the exact answer lies, so these bounds are what that error makes necessary.
 # Measured, 10^5 points (Mesa llvmpipe, LLVM 15), max over GLSL and HLSL: NT101 2500,
 # NT102 5573, NT103 1528, NT104 5281 eps.
 LLVMPIPE_BOUNDS = {"NT101": 4096.0, "NT102": 8192.0, "NT103": 2048.0, "NT104": 8192.0}
+# NT201/NT202 as natively (sqrt(2 / eps) = 4096 eps from the original's acos near parallel
+# vectors, Mesa's acos being no better there). Measured, 10^5 points, max over GLSL and HLSL:
+# NT201 4090, NT202 4030 eps.
+LLVMPIPE_BOUNDS.update({"NT201": 8192.0, "NT202": 8192.0})
 # Where both results are this large they are both at the pole. Natively 1/eps (the default);
 # on llvmpipe the inaccurate angle smears a pole over |a| > 1/sqrt(eps) (tan(2*atan(1)) is
 # 1.5e5 there, not 1e7).
