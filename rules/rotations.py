@@ -185,7 +185,8 @@ _MATH: dict[str, Callable[..., object]] = {
     "normalize": _normalize, "length": lambda v: float(np.linalg.norm(v)),
     "clamp": lambda x, lo, hi: np.minimum(np.maximum(x, lo), hi),
     "saturate": lambda x: np.minimum(np.maximum(x, 0.0), 1.0),
-    "min": np.minimum, "max": np.maximum, "radians": np.radians, "degrees": np.degrees,
+    "min": np.minimum, "max": np.maximum, "fmin": np.minimum, "fmax": np.maximum, "fabs": np.abs,
+    "radians": np.radians, "degrees": np.degrees,
 }
 _PASS_THROUGH = frozenset({"Radian", "Ogre::Radian", "static_cast", "float", "double"})
 

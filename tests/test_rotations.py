@@ -9,14 +9,18 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from notrig.linter.config import ConfigError, load_settings
 from notrig.linter.fixes import Applicability
 from notrig.linter.languages import LANGUAGES
 from notrig.linter.rule import FileContext
 from notrig.linter.runner import known_rule_options
 from notrig.rules import BY_CODE, RULES
-from notrig.rules.rotations import AxisAngleFunctions, quaternion_wxyz, rotation_matrix, spec_problem
+from notrig.rules.rotations import (
+    AxisAngleFunctions,
+    quaternion_wxyz,
+    rotation_matrix,
+    spec_problem,
+)
 
 PRELUDE = """#include <cmath>
 struct Vec3 { float x, y, z; };
