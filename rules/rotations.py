@@ -159,6 +159,7 @@ LIBRARY_FROM_TO: dict[str, tuple[str, str]] = {
 }
 
 _HEADER = "trigfree.h"
+_NEEDS = (b"acos", b"atan")  # a rule can fire only where one of these is in the file
 
 # --- numbers: what an expression computes ---------------------------------------------------
 
@@ -179,7 +180,7 @@ def _normalize(v: np.ndarray) -> np.ndarray:
 
 
 _MATH: dict[str, Callable[..., object]] = {
-    "acos": lambda x: np.arccos(x), "asin": lambda x: np.arcsin(x), "cos": np.cos, "sin": np.sin,
+    "acos": lambda x: np.arccos(x), "atan2": np.arctan2, "asin": lambda x: np.arcsin(x), "cos": np.cos, "sin": np.sin,
     "tan": np.tan, "sqrt": np.sqrt, "inversesqrt": lambda x: 1 / np.sqrt(x), "abs": np.abs,
     "dot": lambda a, b: float(np.dot(a, b)), "cross": lambda a, b: np.cross(a, b),
     "normalize": _normalize, "length": lambda v: float(np.linalg.norm(v)),
@@ -464,13 +465,18 @@ def _close(value: np.ndarray, expected: np.ndarray) -> bool:
 # --- finding acos(dot(a, b)) ----------------------------------------------------------------
 
 
-def _find_call(ctx: FileContext, node: Node, name: str, budget: list[int]) -> Node | None:
-    """The first call of canonical `name` in `node`, looking through stable locals."""
+# The angle between two vectors, as code computes it: acos of their dot, or the accurate
+# atan2(length(cross), dot) NT302 writes (so a rotation stays found after that fix).
+_ANGLES = frozenset({"acos", "atan2"})
+
+
+def _find_call(ctx: FileContext, node: Node, names: frozenset[str], budget: list[int]) -> Node | None:
+    """The first call of a canonical name in `names` in `node`, looking through stable locals."""
     stack = [node]
     while stack and budget[0] > 0:
         budget[0] -= 1
         current = stack.pop()
-        if current.type == "call_expression" and ctx.matcher.callee(current).name == name:
+        if current.type == "call_expression" and ctx.matcher.callee(current).name in names:
             return current
         if current.type == "identifier":
             seen = ctx.facts.see_through(current)
@@ -482,13 +488,14 @@ def _find_call(ctx: FileContext, node: Node, name: str, budget: list[int]) -> No
 
 
 def acos_dot_operands(ctx: FileContext, node: Node) -> tuple[Node, Node] | None:
-    """The vectors a, b of an `acos(dot(a, b))` that `node` computes from, if any."""
+    """The vectors a, b of an `acos(dot(a, b))` (or `atan2(…, dot(a, b))`) that `node`
+    computes from, if any."""
     budget = [400]
-    acos = _find_call(ctx, node, "acos", budget)
-    if acos is None:
+    angle = _find_call(ctx, node, _ANGLES, budget)
+    if angle is None:
         return None
-    args = ctx.matcher.callee(acos).args
-    dot = _find_call(ctx, args[0], "dot", budget) if args else None
+    args = ctx.matcher.callee(angle).args
+    dot = _find_call(ctx, args[-1], frozenset({"dot"}), budget) if args else None
     if dot is None:
         return None
     operands = ctx.matcher.callee(dot).args
@@ -496,7 +503,7 @@ def acos_dot_operands(ctx: FileContext, node: Node) -> tuple[Node, Node] | None:
 
 
 def _contains_acos(ctx: FileContext, node: Node) -> bool:
-    return _find_call(ctx, node, "acos", [400]) is not None
+    return _find_call(ctx, node, _ANGLES, [400]) is not None
 
 
 # --- what was found -------------------------------------------------------------------------
@@ -604,7 +611,7 @@ def candidates(ctx: FileContext, rule: type[Rule]) -> list[Candidate]:
     """Every rotation built through an angle in the file (both codes), computed once."""
     found = _CLAIMS.get(ctx)
     if found is None:
-        found = _CLAIMS[ctx] = list(_scan(ctx, rule)) if b"acos" in ctx.src else []
+        found = _CLAIMS[ctx] = list(_scan(ctx, rule)) if any(n in ctx.src for n in _NEEDS) else []
     return found
 
 
@@ -612,7 +619,7 @@ def claimed_by_rotation(ctx: FileContext, node: Node) -> bool:
     """Whether `node` is part of a rotation NT201/NT202 report (the rotation itself, or the
     initializer of a local holding its angle): an NT1 round trip inside it is the same smell,
     reported once, with the fix that removes the angle altogether."""
-    if b"acos" not in ctx.src:
+    if not any(n in ctx.src for n in _NEEDS):
         return False
     for c in candidates(ctx, AxisAngleFromVectors):
         spans = [(c.node.start_byte, c.node.end_byte)]
@@ -1022,7 +1029,7 @@ class AxisAngleFromVectors(Rule):
     code: ClassVar[str] = "NT201"
     name: ClassVar[str] = "axis-angle-from-vectors"
     summary: ClassVar[str] = "`rotate(acos(dot(a,b)), cross(a,b))` → the from-to rotation (`rotation_align(a, b)`)"
-    needs: ClassVar[tuple[bytes, ...]] = (b"acos",)
+    needs: ClassVar[tuple[bytes, ...]] = _NEEDS
     options: ClassVar[dict[str, tuple[type, object]]] = {"axis-angle-functions": (AxisAngleFunctions, ())}
     __doc__ = """## What it does
     Finds a rotation matrix (or Eigen's generic AngleAxis) built from an angle `acos(dot(a, b))`
@@ -1068,7 +1075,7 @@ class QuaternionFromVectors(Rule):
     code: ClassVar[str] = "NT202"
     name: ClassVar[str] = "quaternion-from-vectors"
     summary: ClassVar[str] = "`quat(cos(θ/2), sin(θ/2)·axis)` with θ = acos(dot(u,v)) → `quat_from_to(u, v)`"
-    needs: ClassVar[tuple[bytes, ...]] = (b"acos",)
+    needs: ClassVar[tuple[bytes, ...]] = _NEEDS
     options: ClassVar[dict[str, tuple[type, object]]] = {"axis-angle-functions": (AxisAngleFunctions, ())}
     __doc__ = """## What it does
     Finds a quaternion built from `cos(θ/2)` and `sin(θ/2)·axis` with θ = acos(dot(u, v)) and

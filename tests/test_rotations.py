@@ -222,3 +222,17 @@ vec3 f(vec3 u, vec3 v, vec3 p)
     found = findings(hlsl, "hlsl")
     assert [f.code for f in found] == ["NT201"]
     assert "`transpose(rotation_align(u, v))`" in found[0].message
+
+
+def test_the_accurate_angle_of_nt302_is_still_a_rotation_from_the_vectors() -> None:
+    # atan2(|a×b|, a·b), as NT302 rewrites acos(dot): the rotation is still built through it.
+    source = BUILDER + """Mat3 f(Vec3 a, Vec3 b)
+{
+    Vec3 c = cross(a, b);
+    float angle = std::atan2(std::sqrt(dot(c, c)), dot(a, b));
+    return rotation_axis_angle(normalize(c), angle);
+}
+"""
+    found = findings(source)
+    assert [f.code for f in found] == ["NT201"]
+    assert "rotation_align_rows<Mat3>(a, b)" in found[0].fix.message
