@@ -844,6 +844,8 @@ def _rewrite(ctx: FileContext, c: Candidate) -> Rewrite:
                                     f"cannot be known ({why}): use the reference function that matches it")
     if ctx.dialect.helper_style == "paste":
         return _shader_rewrite(ctx, c, src, dst, unit)
+    if ctx.dialect.references and not cpp:
+        return Rewrite("", DISPLAY, "the reference library has no version for this language")
     if not cpp or not c.type_text:
         return Rewrite("", DISPLAY, "the C reference functions write into an array "
                                     "(`trigfree_rotation_align(from, to, out)`): declare one and call it")
@@ -1007,8 +1009,8 @@ _FIX_SAFETY = """
       a JacobiSVD of [a; b]) leave the quaternion unnormalized, so the rounding of 1 + a·b scales
       the rotation: over uniform directions in float they are off by 1.4e4 and 1.7e4 eps where
       the acos form is within 74 and the reference within 9; near anti-parallel 1.7e7 (glm) and
-      2.8e6 (Eigen, whose SVD axis also has either sign) where both others are about 4e5, the
-      axis' own conditioning (bench/rotations.py, rules/studies/rotations.json).
+      2.8e6 (Eigen, whose SVD axis also has either sign) where the acos form is within 4.1e5
+      and the reference 3.2e5, the axis' own conditioning (bench/rotations.py, rules/studies/rotations.json).
     - Ogre `a.getRotationTo(b)`, raylib `QuaternionFromVector3ToVector3(a, b)`, Bullet
       `shortestArcQuat(a, b)` (each checked in its source: trig-free, the same Melax
       construction; raylib's and Bullet's need unit inputs), Godot `Quaternion(a, b)` and
@@ -1041,15 +1043,13 @@ class AxisAngleFromVectors(Rule):
     digits (its derivative is infinite at 1), and the builder pays sin and cos back. The
     rotation taking a onto b is R = c·I + [v]× + v·vᵀ/(1 + c), v = a×b, c = a·b.
 
-    **Against the catalog.** Near parallel vectors the acos form is off by 3.9e3 eps in float (and NaN for 0.8% of unit
-    pairs, 16% when they come out of a float normalize), the fix by 1.5: the catalog's 4.2e3 vs
-    1.3, reproduced. The speed is not: 1.7× on uniform directions and 2.6× where a·b ≥ 0
-    (plain structs, unit inputs, g++ -O2), not 5.6×. The reference function branches on the
-    sign of a·b (the c < 0 side projects and takes a square root, so as to stay a rotation up
-    to anti-parallel), which costs a mispredicted branch half the time on uniform directions,
-    and the loop here turns a point with the matrix in both versions (the catalog does not
-    say how its 5.6× was timed; on the branch-free side this loop gives 2.6×). glm code gains nothing (0.93×): `glm::rotate(m, …)` keeps
-    its 4x4 product, which dominates both versions.
+    **Against the catalog.** Near parallel vectors the acos form is off by 3.9e3 eps in float
+    (and NaN for 0.8% of unit pairs, 16% when they come out of a float normalize), the fix by
+    1.5: the catalog's 4.2e3 vs 1.3, reproduced. The speed is not: 2.1× (plain structs, unit
+    inputs, g++ -O2, a loop that turns a point with the matrix in both versions), not 5.6×;
+    the catalog does not say how its figure was timed. glm code gains nothing (0.98×):
+    `glm::rotate(m, …)` keeps its 4x4 product, which dominates both versions. The figures are
+    the study below (bench/rotations.py, with the reference library of commit 27e456e).
 
     ## Example
     ```cpp
@@ -1087,11 +1087,11 @@ class QuaternionFromVectors(Rule):
     q = normalize(1 + u·v, u×v) for unit u, v — one square root instead of acos, sin, cos and
     the normalization of the axis, and no loss of digits near parallel vectors.
 
-    **Against the catalog.** The fix is 1.5× faster than the acos form on uniform directions (plain structs, glm and
-    Eigen alike, g++ -O2), not 3.5×: like rotation_align, the reference quaternion branches on
-    the sign of u·v so as to stay exact up to anti-parallel vectors (the flip the catalog asks
-    for), and normalizes; the loop also turns a point in both versions. Near parallel vectors
-    the acos form is off by 3.9e3 eps, the fix by 0.41.
+    **Against the catalog.** The fix is 1.5× faster than the acos form on uniform directions
+    and 1.2× where u·v ≥ 0 (plain structs, unit inputs, g++ -O2; glm and Eigen alike), not
+    3.5×: the reference quaternion stays exact up to anti-parallel vectors (a projection on the
+    u·v < 0 side, the flip the catalog asks for) and normalizes, and the loop turns a point in
+    both versions. Near parallel vectors the acos form is off by 3.9e3 eps, the fix by 0.41.
 
     ## Example
     ```glsl

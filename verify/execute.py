@@ -51,10 +51,10 @@ RUN_BOUNDS = {"NT101": 4.0, "NT102": 8.0, "NT103": 8.0, "NT104": 4.0}  # C, C++,
 # the bound. acos of a dot within eps of 1 is off by up to sqrt(2 eps) = 4.9e-4 rad, which is
 # sqrt(2 / eps) = 4096 float eps of a turned point, and the rewrite has no such error (near
 # anti-parallel both are limited by the axis a×b, whose rounding is eps / |a×b|). Measured,
-# 10^5 points, max over the C++ fixtures: with the long double reference (plain structs) NT201
-# 808, NT202 1970 eps; glm and Eigen (their templates take no long double: no reference) NT201
-# 3500, NT202 3750 eps, at points where the original returned the identity for an angle of
-# 5e-4 rad. Twice sqrt(2 / eps):
+# 10^5 points, max over the C++ and CUDA fixtures: with the long double reference (plain
+# structs) NT201 470, NT202 1970 eps; glm and Eigen (their templates take no long double: no
+# reference) NT201 3500, NT202 3750 eps, at points where the original returned the identity for
+# an angle of 5e-4 rad. Twice sqrt(2 / eps):
 RUN_BOUNDS.update({"NT201": 8192.0, "NT202": 8192.0})
 # On llvmpipe the original is far from exact by itself: Mesa's acos/asin/atan are
 # approximations good to about 1e-4 relative, and no wider type has trig functions there to
