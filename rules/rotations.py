@@ -176,7 +176,8 @@ Value = "float | np.ndarray"
 
 
 def _normalize(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v)
+    with np.errstate(all="ignore"):
+        return v / np.linalg.norm(v)
 
 
 _MATH: dict[str, Callable[..., object]] = {
@@ -201,12 +202,17 @@ class Evaluator:
         self.through: list[SeenThrough] = []
         self.depth = 0
 
-    def value(self, node: Node, env: dict[str, object] | None = None) -> object:
+    def value(self, node: Node | None, env: dict[str, object] | None = None) -> object:
+        if node is None:
+            raise _Unknown("missing node")
         self.depth += 1
         try:
             if self.depth > _MAX_DEPTH:
                 raise _Unknown("too deep")
             return self._value(strip_parens(node), env)
+        except (TypeError, ValueError, IndexError, AttributeError, ZeroDivisionError) as error:
+            # Shapes that do not fit (a vector where a scalar goes, a broken tree): not judged.
+            raise _Unknown(str(error)) from None
         finally:
             self.depth -= 1
 
@@ -674,10 +680,12 @@ def _builder_call(ctx: FileContext, call: Node, builder: Builder) -> Candidate |
         expected = np.arccos(np.dot(a, b))
         if builder.degrees:
             expected = np.degrees(expected)
-        if not isinstance(axis, np.ndarray) or axis.shape != (3,) or not np.isclose(float(angle), expected, atol=1e-9):
+        if not isinstance(axis, np.ndarray) or axis.shape != (3,) or np.size(angle) != 1 or \
+                not np.isclose(float(np.asarray(angle).ravel()[0]), expected, atol=1e-9):
             return None
         direction = _normalize(np.cross(a, b))
-        unit = axis / np.linalg.norm(axis)
+        with np.errstate(all="ignore"):
+            unit = axis / np.linalg.norm(axis)
         if np.allclose(unit, direction, atol=1e-9):
             signs.add(True)
         elif np.allclose(unit, -direction, atol=1e-9):
