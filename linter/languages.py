@@ -68,6 +68,9 @@ class Dialect:
     # Invocations run in lock-step on SIMD lanes (shaders): a branch some lanes take costs
     # them all, so a fix avoids per-iteration branches (NT401 measured it on llvmpipe).
     simd: bool = False
+    # Whether a matrix constructor of scalars (`mat3(...)`, Metal's `float3x3(...)`) takes
+    # columns; HLSL's `float3x3(...)` takes rows (both mean the mathematical matrix).
+    matrix_columns: bool = False
 
 
 @dataclass(frozen=True)
@@ -108,6 +111,7 @@ METAL = Dialect(
     namespaces=("metal::precise::", "metal::fast::", "metal::", "precise::", "fast::", "::"),
     references=True,
     sincos="sincos",
+    matrix_columns=True,
 )
 GLSL = Dialect(
     name="glsl",
@@ -122,6 +126,7 @@ GLSL = Dialect(
     simd=True,
     out_builtins=frozenset({"modf", "frexp", "uaddCarry", "usubBorrow", "umulExtended", "imulExtended"}),
     length_method=False,
+    matrix_columns=True,
 )
 HLSL = Dialect(
     name="hlsl",

@@ -6,6 +6,7 @@ from notrig.linter.rule import Rule
 
 from .angles import AngleBetweenAcos, AngleThreshold, AtanOfRatio
 from .loops import LoopPhaseTrig
+from .rotations import AxisAngleFromVectors, QuaternionFromVectors
 from .rotations2d import EulerFromDirection, RotationFromAtan2
 from .round_trips import TrigInverseCofunction, TrigInverseIdentity, TrigMultipleOfInverse, TrigOfAtan2
 from .suppressions import UnusedSuppression
@@ -15,6 +16,8 @@ RULES: tuple[Rule, ...] = (
     TrigInverseCofunction(),
     TrigOfAtan2(),
     TrigMultipleOfInverse(),
+    AxisAngleFromVectors(),
+    QuaternionFromVectors(),
     RotationFromAtan2(),
     EulerFromDirection(),
     AngleThreshold(),

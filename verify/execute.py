@@ -70,6 +70,15 @@ RUN_BOUNDS.update({"NT203": 256.0, "NT301": 1.0, "NT302": 8192.0})
 # CUDA 18.6; the fixtures' results are means of non-cancelling terms, so that is the per-value
 # figure.
 RUN_BOUNDS.update({"NT401": 64.0})
+# NT201/NT202 (rotations from two vectors): the original's own error near parallel vectors sets
+# the bound. acos of a dot within eps of 1 is off by up to sqrt(2 eps) = 4.9e-4 rad, which is
+# sqrt(2 / eps) = 4096 float eps of a turned point, and the rewrite has no such error (near
+# anti-parallel both are limited by the axis a×b, whose rounding is eps / |a×b|). Measured,
+# 10^5 points, max over the C++ and CUDA fixtures: with the long double reference (plain
+# structs) NT201 470, NT202 1970 eps; glm and Eigen (their templates take no long double: no
+# reference) NT201 3500, NT202 3750 eps, at points where the original returned the identity for
+# an angle of 5e-4 rad. Twice sqrt(2 / eps):
+RUN_BOUNDS.update({"NT201": 8192.0, "NT202": 8192.0})
 # On llvmpipe the original is far from exact by itself: Mesa's acos/asin/atan are
 # approximations good to about 1e-4 relative, and no wider type has trig functions there to
 # show where the exact answer lies, so these bounds are what that error makes necessary.
@@ -87,6 +96,10 @@ LLVMPIPE_BOUNDS.update({"NT203": 128.0, "NT301": 2.0**23, "NT302": 8192.0})
 # (GLSL accumulator, the float phase's own rounding as above), HLSL 36.8, circles 14.5, the
 # block-re-seeded loops 3.8.
 LLVMPIPE_BOUNDS.update({"NT401": 64.0})
+# NT201/NT202 as natively (sqrt(2 / eps) = 4096 eps from the original's acos near parallel
+# vectors, Mesa's acos being no better there). Measured, 10^5 points, max over GLSL and HLSL:
+# NT201 4090, NT202 4030 eps.
+LLVMPIPE_BOUNDS.update({"NT201": 8192.0, "NT202": 8192.0})
 # Where both results are this large they are both at the pole. Natively 1/eps (the default);
 # on llvmpipe the inaccurate angle smears a pole over |a| > 1/sqrt(eps) (tan(2*atan(1)) is
 # 1.5e5 there, not 1e7).
