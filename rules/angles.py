@@ -36,6 +36,8 @@ from notrig.linter.syntax import (
 )
 from tree_sitter import Node
 
+from .rotations import claimed_by_rotation
+
 SAFE, UNSAFE, DISPLAY = Applicability.SAFE, Applicability.UNSAFE, Applicability.DISPLAY_ONLY
 
 # --- exact constants ------------------------------------------------------------------------
@@ -598,7 +600,9 @@ class AngleBetweenAcos(Rule):
                 m = ctx.match(pattern, node)
                 if m is None:
                     continue
-                if not _angle_goes_elsewhere(ctx, node):
+                # Inside a rotation NT201/NT202 report, the angle is the same smell: that fix
+                # removes it altogether.
+                if not _angle_goes_elsewhere(ctx, node) and not claimed_by_rotation(ctx, node):
                     finding = self._finding(ctx, m, form)
                     if finding is not None:
                         yield finding

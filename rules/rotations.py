@@ -30,7 +30,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import ClassVar
 
-import numpy as np
+from types import ModuleType
 from notrig.linter.dataflow import SeenThrough, Variable
 from notrig.linter.fixes import Applicability, Edit, Fix, declaration_removal
 from notrig.linter.patterns import same_expression
@@ -45,6 +45,19 @@ from notrig.linter.syntax import (
     text,
 )
 from tree_sitter import Node
+
+
+class _LazyNumpy(ModuleType):
+    """numpy, imported on first use: it costs about 0.1 s, which every `notrig check` would
+    pay at start-up, and only files holding a rotation candidate evaluate anything."""
+
+    def __getattr__(self, name: str) -> object:
+        import numpy
+
+        return getattr(numpy, name)
+
+
+np = _LazyNumpy("numpy")
 
 UNSAFE, DISPLAY = Applicability.UNSAFE, Applicability.DISPLAY_ONLY
 
@@ -181,14 +194,28 @@ def _normalize(v: np.ndarray) -> np.ndarray:
 
 
 _MATH: dict[str, Callable[..., object]] = {
-    "acos": lambda x: np.arccos(x), "atan2": np.arctan2, "asin": lambda x: np.arcsin(x), "cos": np.cos, "sin": np.sin,
-    "tan": np.tan, "sqrt": np.sqrt, "inversesqrt": lambda x: 1 / np.sqrt(x), "abs": np.abs,
-    "dot": lambda a, b: float(np.dot(a, b)), "cross": lambda a, b: np.cross(a, b),
-    "normalize": _normalize, "length": lambda v: float(np.linalg.norm(v)),
+    "acos": lambda x: np.arccos(x),
+    "atan2": lambda *args: np.arctan2(*args),
+    "asin": lambda x: np.arcsin(x),
+    "cos": lambda *args: np.cos(*args),
+    "sin": lambda *args: np.sin(*args),
+    "tan": lambda *args: np.tan(*args),
+    "sqrt": lambda *args: np.sqrt(*args),
+    "inversesqrt": lambda x: 1 / np.sqrt(x),
+    "abs": lambda *args: np.abs(*args),
+    "dot": lambda a, b: float(np.dot(a, b)),
+    "cross": lambda a, b: np.cross(a, b),
+    "normalize": _normalize,
+    "length": lambda v: float(np.linalg.norm(v)),
     "clamp": lambda x, lo, hi: np.minimum(np.maximum(x, lo), hi),
     "saturate": lambda x: np.minimum(np.maximum(x, 0.0), 1.0),
-    "min": np.minimum, "max": np.maximum, "fmin": np.minimum, "fmax": np.maximum, "fabs": np.abs,
-    "radians": np.radians, "degrees": np.degrees,
+    "min": lambda *args: np.minimum(*args),
+    "max": lambda *args: np.maximum(*args),
+    "fmin": lambda *args: np.minimum(*args),
+    "fmax": lambda *args: np.maximum(*args),
+    "fabs": lambda *args: np.abs(*args),
+    "radians": lambda *args: np.radians(*args),
+    "degrees": lambda *args: np.degrees(*args),
 }
 _PASS_THROUGH = frozenset({"Radian", "Ogre::Radian", "static_cast", "float", "double"})
 
@@ -418,14 +445,14 @@ def return_type(definition: Node) -> str:
 # Two pairs of unit vectors, far from parallel and from each other's axes, with distinct
 # components: a layout or sign mistake cannot match by accident.
 _PAIRS = (
-    (np.array([0.3, -0.5, 0.8]), np.array([-0.6, 0.2, 0.7])),
-    (np.array([0.9, 0.1, -0.4]), np.array([0.2, 0.95, 0.3])),
+    ([0.3, -0.5, 0.8], [-0.6, 0.2, 0.7]),
+    ([0.9, 0.1, -0.4], [0.2, 0.95, 0.3]),
 )
 _TOLERANCE = 1e-9
 
 
 def _unit_pairs() -> list[tuple[np.ndarray, np.ndarray]]:
-    return [(_normalize(a), _normalize(b)) for a, b in _PAIRS]
+    return [(_normalize(np.array(a)), _normalize(np.array(b))) for a, b in _PAIRS]
 
 
 def rotation_matrix(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -181,7 +181,8 @@ def test_a_builder_whose_body_cannot_be_evaluated_gets_a_display_only_fix() -> N
 }
 Mat3 f(Vec3 a, Vec3 b) { return rotation_axis_angle(normalize(cross(a, b)), std::acos(dot(a, b))); }
 """
-    found = findings(source)
+    # (The builder's own loop is an NT401 finding: cos of a phase affine in the counter.)
+    found = [f for f in findings(source) if f.code.startswith("NT2")]
     assert [f.code for f in found] == ["NT201"]
     assert found[0].fix.applicability is Applicability.DISPLAY_ONLY
     assert "could not be evaluated" in found[0].fix.reason
