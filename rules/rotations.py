@@ -986,6 +986,8 @@ def _finding(rule: Rule, ctx: FileContext, c: Candidate) -> Finding:
         edits = (Edit(c.node.start_byte, c.node.end_byte, rewrite.content),)
         if rewrite.helper is not None:
             edits += (rewrite.helper,)
+            if ctx.dialect.helper_style == "include":
+                message += f" (adds `#include \"{_HEADER}\"`; `notrig reference --lang {ctx.language.name}` prints it)"
         fix = Fix(rewrite.applicability, message, edits, _dead(ctx, c.through), rewrite.reason)
     kind = "quaternion" if c.code == "NT202" else "rotation"
     suggestion = f", use `{rewrite.content}`" if rewrite.content else ""
