@@ -58,6 +58,11 @@ class Dialect:
     references: bool = False
     # `sincos` as the language spells it, "" when it has none.
     sincos: str = ""
+    # How sincos hands back its results: "pointers" (C's GNU `sincos(x, &s, &c)`, CUDA),
+    # "out" (HLSL `sincos(x, s, c)`), "returns-sine" (Metal: `s = sincos(x, c)`).
+    sincos_style: str = ""
+    # sincos is a GNU extension here (glibc declares it only under _GNU_SOURCE), not the language's.
+    sincos_gnu: bool = False
     # Built-ins that write through some argument (out parameters).
     out_builtins: frozenset[str] = frozenset()
     # Method names that are not the vector length (GLSL's v.length() counts components).
@@ -93,9 +98,10 @@ def _ts_language(module_name: str) -> tree_sitter.Language:
 
 _CXX_NAMESPACES = ("std::", "glm::", "metal::", "sycl::", "cl::sycl::", "::")
 
-C = Dialect(name="c", namespaces=(), references=False, sincos="sincos")
-CPP = Dialect(name="cpp", namespaces=_CXX_NAMESPACES, references=True, sincos="sincos")
-CUDA = Dialect(name="cuda", namespaces=_CXX_NAMESPACES, references=True, sincos="sincos")
+C = Dialect(name="c", namespaces=(), references=False, sincos="sincos", sincos_style="pointers", sincos_gnu=True)
+CPP = Dialect(name="cpp", namespaces=_CXX_NAMESPACES, references=True, sincos="sincos", sincos_style="pointers",
+              sincos_gnu=True)
+CUDA = Dialect(name="cuda", namespaces=_CXX_NAMESPACES, references=True, sincos="sincos", sincos_style="pointers")
 METAL = Dialect(
     name="metal",
     inversesqrt="rsqrt",
@@ -105,6 +111,7 @@ METAL = Dialect(
     namespaces=("metal::precise::", "metal::fast::", "metal::", "precise::", "fast::", "::"),
     references=True,
     sincos="sincos",
+    sincos_style="returns-sine",
 )
 GLSL = Dialect(
     name="glsl",
@@ -127,6 +134,7 @@ HLSL = Dialect(
     vec2="float2",
     c_suffixes=False,
     sincos="sincos",
+    sincos_style="out",
     helper_style="paste",
     out_builtins=frozenset(
         {

@@ -159,7 +159,7 @@ C_MATH = frozenset(
         "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sqrt", "hypot", "fabs", "fmin",
         "fmax", "floor", "ceil", "round", "lround", "llround", "lrint", "rint", "trunc", "exp",
         "exp2", "log", "log2", "pow", "sinh", "cosh", "tanh", "fma", "copysign", "sincos", "cbrt",
-        "fmod", "sinpi", "cospi",
+        "fmod", "sinpi", "cospi", "nearbyint", "llrint",
     }
 )
 
@@ -186,7 +186,7 @@ PURE = frozenset(
         "abs", "min", "max", "clamp", "saturate", "inversesqrt", "dot", "cross", "normalize",
         "length", "distance", "degrees", "radians", "mix", "sign", "step", "smoothstep",
         "fract", "mod", "reflect", "refract", "faceforward", "transpose", "inverse",
-        "determinant", "length_squared", "rcp",
+        "determinant", "length_squared", "rcp", "roundEven",
     }
 )
 

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from notrig.linter.rule import Rule
 
+from .pairs import SinCosPair
 from .round_trips import TrigInverseCofunction, TrigInverseIdentity, TrigMultipleOfInverse, TrigOfAtan2
+from .snap import AngleSnap
 from .suppressions import UnusedSuppression
 
 RULES: tuple[Rule, ...] = (
@@ -12,6 +14,8 @@ RULES: tuple[Rule, ...] = (
     TrigInverseCofunction(),
     TrigOfAtan2(),
     TrigMultipleOfInverse(),
+    AngleSnap(),
+    SinCosPair(),
     UnusedSuppression(),
 )
 
