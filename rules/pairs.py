@@ -95,13 +95,15 @@ def _tokens(node: Node) -> str:
 
 def _pairs(ctx: FileContext) -> list[list[Node]]:
     """Groups of sin and cos calls of one argument in one block, at least one of each."""
-    groups: dict[tuple[int, str], list[Node]] = {}
+    groups: dict[tuple[int, str, str, bool], list[Node]] = {}
     for call in ctx.calls("sin", "cos"):
-        args = callee(call, ctx.dialect).args
+        info = callee(call, ctx.dialect)
         block = _block(call)
-        if len(args) != 1 or block is None:
+        if len(info.args) != 1 or block is None:
             continue
-        groups.setdefault((block.id, _tokens(strip_parens(args[0]))), []).append(call)
+        # sinf and cos, or CUDA's fast __sinf and cosf, differ in precision: not one sincos.
+        key = (block.id, _tokens(strip_parens(info.args[0])), info.spelling.suffix, info.spelling.fast)
+        groups.setdefault(key, []).append(call)
     found = []
     for calls in groups.values():
         names = {callee(c, ctx.dialect).name for c in calls}

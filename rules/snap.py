@@ -12,7 +12,7 @@ from tree_sitter import Node
 from notrig.linter.dataflow import SeenThrough
 from notrig.linter.fixes import Applicability, DeadDeclaration, Edit, Fix, declaration_removal
 from notrig.linter.rule import FileContext, Finding, Rule
-from notrig.linter.syntax import callee, is_pure, number_value, spell, strip_parens, text
+from notrig.linter.syntax import callee, is_pure, iter_descendants, number_value, spell, strip_parens, text
 from notrig.rules import reference
 
 UNSAFE = Applicability.UNSAFE
@@ -299,9 +299,11 @@ def _step(inner: float | None, inner_op: str, outer: float | None, outer_op: str
     return up
 
 
-def _constant(ctx: FileContext, node: Node | None, depth: int = 0) -> float | None:
+def _constant(ctx: FileContext, node: Node | None, depth: int = 0, src: bytes | None = None) -> float | None:
     """The value of a constant expression: literals, π's usual names, const locals and
-    globals, `#define`s of the file, and + - * / of those."""
+    globals, `#define`s of the file (`src`, the file's bytes while evaluating a define's body),
+    and + - * / of those."""
+    src = ctx.src if src is None else src
     if node is None or depth > 12:
         return None
     node = strip_parens(node)
@@ -315,11 +317,11 @@ def _constant(ctx: FileContext, node: Node | None, depth: int = 0) -> float | No
             return _PI_NAMES[name]
         seen = ctx.facts.see_through(node)
         if seen is not None:
-            return _constant(ctx, seen.value, depth + 1)
-        return _define(ctx, name, depth)
+            return _constant(ctx, seen.value, depth + 1, src)
+        return _define(ctx, name, depth, src)
     if kind == "binary_expression":
-        a = _constant(ctx, node.child_by_field_name("left"), depth + 1)
-        b = _constant(ctx, node.child_by_field_name("right"), depth + 1)
+        a = _constant(ctx, node.child_by_field_name("left"), depth + 1, src)
+        b = _constant(ctx, node.child_by_field_name("right"), depth + 1, src)
         if a is None or b is None:
             return None
         op = _op(node)
@@ -333,10 +335,10 @@ def _constant(ctx: FileContext, node: Node | None, depth: int = 0) -> float | No
             return a - b
         return None
     if kind == "unary_expression" and _op(node) == "-":
-        inner = _constant(ctx, node.child_by_field_name("argument"), depth + 1)
+        inner = _constant(ctx, node.child_by_field_name("argument"), depth + 1, src)
         return -inner if inner is not None else None
     if kind == "cast_expression":
-        return _constant(ctx, node.child_by_field_name("value"), depth + 1)
+        return _constant(ctx, node.child_by_field_name("value"), depth + 1, src)
     if kind == "call_expression":
         fn = node.child_by_field_name("function")
         raw = re.sub(r"\s+|<[^<>]*>$", "", text(fn)) if fn is not None else ""
@@ -344,12 +346,12 @@ def _constant(ctx: FileContext, node: Node | None, depth: int = 0) -> float | No
             return _GLM_PI[raw]
         cast = _cast_type(node)
         if cast is not None and _FLOAT_CAST.match(cast):
-            return _constant(ctx, _cast_operand(node), depth + 1)
+            return _constant(ctx, _cast_operand(node), depth + 1, src)
     return None
 
 
-def _define(ctx: FileContext, name: str, depth: int) -> float | None:
-    m = re.search(rb"^[ \t]*#[ \t]*define[ \t]+" + re.escape(name.encode()) + rb"[ \t]+([^\n]+)$", ctx.src, re.M)
+def _define(ctx: FileContext, name: str, depth: int, src: bytes) -> float | None:
+    m = re.search(rb"^[ \t]*#[ \t]*define[ \t]+" + re.escape(name.encode()) + rb"[ \t]+([^\n]+)$", src, re.M)
     if m is None:
         return None
     body = m.group(1).decode("utf-8", "surrogateescape").split("//")[0].strip()
@@ -358,7 +360,7 @@ def _define(ctx: FileContext, name: str, depth: int) -> float | None:
     if expr is None or tree.root_node.has_error:
         return None
     sub = FileContext(ctx.language, tree.root_node.text or b"", tree)
-    return _constant(sub, expr, depth + 1)
+    return _constant(sub, expr, depth + 1, src)
 
 
 def _first_expression(root: Node) -> Node | None:
@@ -496,7 +498,7 @@ def _fix(ctx: FileContext, group: Group, name: str, sink: Node | None) -> Fix:
         return _shader_fix(ctx, group, name, sink, x, y, base, unit, spelling, reason)
     if ctx.dialect.references:  # C++, CUDA, Metal: the templates of trigfree.h
         return _cpp_fix(ctx, group, name, sink, x, y, base, unit, spelling, reason)
-    return _c_fix(ctx, group, name, x, y, spelling, reason)
+    return _c_fix(ctx, group, name, x, y, unit, spelling, reason)
 
 
 def _normalized_pair(ctx: FileContext, x: Node, y: Node, spelling) -> tuple[str, str] | None:
@@ -562,11 +564,11 @@ def _cpp_fix(ctx, group, name, sink, x, y, base, unit, spelling, reason) -> Fix:
     return _with_helper(ctx, group, edits, helper, f"Replace with `{call}`", reason, sink)
 
 
-def _c_fix(ctx, group, name, x, y, spelling, reason) -> Fix:
+def _c_fix(ctx, group, name, x, y, unit, spelling, reason) -> Fix:
     if spelling.suffix != "f":
         return ctx.display_only(f"Use `trigfree_{name}` on a float[2] (#include \"{_header()}\")",
                                 "the C reference function takes float[2]: a double vector would be rounded")
-    pair = _normalized_pair(ctx, x, y, spelling)
+    pair = (text(x), text(y)) if unit else _normalized_pair(ctx, x, y, spelling)
     if pair is None:
         return ctx.display_only(f"Use `trigfree_{name}`", "no hypot to normalize v with")
     helper = ctx.helper(name, "", _header())
@@ -598,6 +600,9 @@ def _components_fix(ctx, group, declaration: str, parts: tuple[str, str], helper
 
 def _with_helper(ctx, group, edits: list[Edit], helper: Edit | None, message: str, reason: str,
                  sink: Node | None) -> Fix:
+    replaced = [sink] if sink is not None else group.calls
+    if any(sub.type == "comment" for node in replaced for sub in iter_descendants(node)):
+        return ctx.display_only(message, "the fix would delete a comment inside the expression")
     if helper is not None:
         edits.append(helper)
     dead: list[DeadDeclaration] = []

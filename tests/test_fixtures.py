@@ -1,6 +1,8 @@
 """Every fixture is checked by the installed `notrig`: findings exactly where the annotations
 say, and `--fix --unsafe-fixes` produces the `.fixed` file beside it, byte for byte.
 
+Each fixture is checked with the rules on by default plus the rule it is named after
+(verify.execute.fixture_selection: nt403.c turns on NT403, which is off by default).
 Annotations are comments on the line of a finding: `// expect: NT101` (several codes comma
 separated) and `// ok: NT101` for near misses that must stay quiet. Lines without `expect`
 must have no finding at all. (The `.fixed` files are compiled by test_compile_fixtures.py.)
@@ -19,6 +21,7 @@ import pytest
 
 from notrig.linter.languages import language_for_path
 from tools import FIXTURES, notrig_command
+from verify.execute import fixture_selection
 
 ANNOTATION = re.compile(r"\b(expect|ok):\s*(NT\d+(?:\s*,\s*NT\d+)*)")
 SOURCES = sorted(p for p in FIXTURES.rglob("*") if p.is_file() and language_for_path(p) is not None)
@@ -44,7 +47,7 @@ def test_fixtures_exist() -> None:
 
 @pytest.mark.parametrize("source", SOURCES, ids=lambda p: str(p.relative_to(FIXTURES)))
 def test_findings_match_annotations(source: Path) -> None:
-    proc = run_notrig("check", "--select", "NT", "--no-cache", "--output-format", "json", str(source))
+    proc = run_notrig("check", *fixture_selection(source), "--no-cache", "--output-format", "json", str(source))
     assert proc.returncode in (0, 1), proc.stderr
     assert "Traceback" not in proc.stderr
     found: dict[int, set[str]] = defaultdict(set)
@@ -66,11 +69,11 @@ def test_fix_matches_fixed_file(source: Path, tmp_path: Path) -> None:
     assert expected.is_file(), f"missing {expected.name} (scripts/update-fixtures writes it)"
     work = tmp_path / source.name
     shutil.copyfile(source, work)
-    proc = run_notrig("check", "--select", "NT", "--no-cache", "--fix", "--unsafe-fixes", "--exit-zero", str(work))
+    proc = run_notrig("check", *fixture_selection(source), "--no-cache", "--fix", "--unsafe-fixes", "--exit-zero", str(work))
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "Traceback" not in proc.stderr
     assert work.read_bytes() == expected.read_bytes(), f"{source.name}: --fix output differs from {expected.name}"
     # A second --fix changes nothing.
-    again = run_notrig("check", "--select", "NT", "--no-cache", "--fix", "--unsafe-fixes", "--exit-zero", str(work))
+    again = run_notrig("check", *fixture_selection(source), "--no-cache", "--fix", "--unsafe-fixes", "--exit-zero", str(work))
     assert again.returncode == 0
     assert work.read_bytes() == expected.read_bytes(), "a second --fix changed the file"

@@ -161,6 +161,16 @@ def _notrig(notrig: Sequence[str], args: list[str], cwd: Path) -> subprocess.Com
     return result
 
 
+def fixture_selection(source: Path) -> list[str]:
+    """The rules a fixture is checked and fixed with: those on by default, plus the rule it is
+    named after when that one is off by default (nt403.c turns NT403 on; legitimate.c keeps it
+    off, as users get it). scripts/update-fixtures selects the same way."""
+    from notrig.rules import RULES
+
+    own = rule_from_name(source)
+    return ["--select", ",".join(r.code for r in RULES if r.default_enabled or r.code == own)]
+
+
 def fix_copy(source: Path, language: str, workdir: Path, notrig: Sequence[str]) -> FixedCopy:
     """Copy `source` twice and let the real notrig apply every fix to the second copy."""
     original_dir, fixed_dir = workdir / "original", workdir / "fixed"
@@ -170,9 +180,10 @@ def fix_copy(source: Path, language: str, workdir: Path, notrig: Sequence[str]) 
     fixed = fixed_dir / source.name
     shutil.copyfile(source, original)
     shutil.copyfile(source, fixed)
-    report = _notrig(notrig, ["check", "--output-format", "json", "--exit-zero", original.name], original_dir)
+    selection = fixture_selection(source)
+    report = _notrig(notrig, ["check", *selection, "--output-format", "json", "--exit-zero", original.name], original_dir)
     findings = [Finding(f["code"], f["location"]["row"] - 1) for f in json.loads(report.stdout or "[]")]
-    _notrig(notrig, ["check", "--fix", "--unsafe-fixes", "--exit-zero", fixed.name], fixed_dir)
+    _notrig(notrig, ["check", *selection, "--fix", "--unsafe-fixes", "--exit-zero", fixed.name], fixed_dir)
     grammar = LANGUAGES[language]
     return FixedCopy(source, language, original, fixed, findings, outline_file(original, grammar), outline_file(fixed, grammar))
 
