@@ -24,8 +24,10 @@ _FIRST_INCLUDE = re.compile(rb"^[ \t]*#[ \t]*include\b", re.M)
 _SAME = "sincos returns the values sin and cos return (the same algorithm in glibc, CUDA and the shader built-ins)"
 _GNU_CPP = ("sincos is a GNU extension: g++ and clang++ declare it on glibc by defining _GNU_SOURCE "
             "themselves, but MSVC and other C libraries have none")
-_GNU_C = ("glibc declares sincos only when _GNU_SOURCE is defined before the first #include, and this file "
-          "does not define it (adding it would change what every header declares)")
+_GNU_C = ("glibc declares sincos only when _GNU_SOURCE is defined before the first #include of the whole "
+          "translation unit, which a file cannot ensure (it may itself be included after <math.h>); without the "
+          "declaration C calls it implicitly, passing floats as doubles: measured, a fixed function returned "
+          "908.87 instead of 0.6476")
 
 
 class SinCosPair(Rule):
@@ -60,13 +62,17 @@ class SinCosPair(Rule):
     ```
 
     ## Fix safety
-    Safe in HLSL, CUDA and Metal, and in C and C++ files that define `_GNU_SOURCE`: sincos
-    returns the same values. Unsafe in other C++ files: `sincos` is a GNU extension that g++
-    and clang++ declare only because they define `_GNU_SOURCE` on glibc (MSVC has none).
-    Display-only in other C files: glibc declares it only under `_GNU_SOURCE`, and adding that
-    define changes what every header declares. Display-only too where the pair sits in a
-    condition or a loop header, where the two declarations cannot be placed, or where the type
-    of `x` is not known from the code.
+    Safe in HLSL, CUDA and Metal, and in C++ files that define `_GNU_SOURCE`: sincos returns
+    the same values (measured: 0 eps difference on 10^5 points per fixture function, natively
+    and on llvmpipe). Unsafe in other C++ files: `sincos` is a GNU extension that g++ and
+    clang++ declare only because they define `_GNU_SOURCE` on glibc (MSVC has none).
+    Display-only in C: glibc declares it only when `_GNU_SOURCE` is defined before the first
+    `#include` of the whole translation unit, which a file cannot ensure (it may be included
+    after `<math.h>`), and without the declaration C calls `sincosf` implicitly, passing the
+    float argument as a double: the run harness, which includes `<math.h>` before the fixture,
+    measured 908.87 instead of 0.6476 for a fixed function. Display-only too where the pair
+    sits in a condition or a loop header, where the two declarations cannot be placed, or
+    where the type of `x` is not known from the code.
     """
 
     code = "NT403"
@@ -242,9 +248,9 @@ def _fix(ctx: FileContext, calls: list[Node], arg: Node, plan: tuple[str, str] |
                                 "the pair is inside a condition or a loop header (or its argument is declared in "
                                 "the same statement), where the results cannot be declared")
     level, reason = SAFE, _SAME
+    if ctx.dialect.sincos_gnu and not ctx.dialect.references:
+        return ctx.display_only(f"Compute both with `{fn}` (GNU; _GNU_SOURCE before the first #include)", _GNU_C)
     if ctx.dialect.sincos_gnu and not _defines_gnu_source(ctx.src):
-        if not ctx.dialect.references:
-            return ctx.display_only(f"Define _GNU_SOURCE before the first #include and compute both with `{fn}`", _GNU_C)
         level, reason = UNSAFE, _GNU_CPP
     stem = text(arg) if arg.type == "identifier" else "x"
     s_name = _fresh(ctx, first, f"sin_{stem}")

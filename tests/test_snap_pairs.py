@@ -1,0 +1,148 @@
+"""NT402 and NT403 on small inputs: what they find, what stays quiet, and NT403 off by default."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from tools import FIXTURES, notrig_command
+
+
+def check(tmp_path: Path, name: str, code: str, *args: str) -> list[dict]:
+    path = tmp_path / name
+    path.write_text(code)
+    proc = subprocess.run([*notrig_command(), "check", "--no-cache", "--output-format", "json", *args, str(path)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode in (0, 1), proc.stderr
+    return json.loads(proc.stdout)
+
+
+def codes(findings: list[dict]) -> list[str]:
+    return [f["code"] for f in findings]
+
+
+def test_nt403_is_off_by_default_and_on_when_selected() -> None:
+    legit = FIXTURES / "c" / "legitimate.c"  # cosf(r) and sinf(r) of one user angle
+    run = lambda *a: subprocess.run([*notrig_command(), "check", "--no-cache", "--output-format", "json", *a, str(legit)],  # noqa: E731
+                                    capture_output=True, text=True, timeout=120)
+    assert "NT403" not in codes(json.loads(run().stdout))
+    assert "NT403" in codes(json.loads(run("--extend-select", "NT403").stdout))
+    assert "NT403" in codes(json.loads(run("--select", "NT4").stdout))
+
+
+@pytest.mark.parametrize(("step", "found"), [
+    ("0.785398f", "snap8"), ("(M_PI / 4)", "snap8"), ("(2 * PI / 8)", "snap8"), ("(PI * 0.25f)", "snap8"),
+    ("1.5707963f", "snap4"), ("M_PI_2", "snap4"), ("(PI / 3)", "sector"),
+])
+def test_nt402_reads_the_step(tmp_path: Path, step: str, found: str) -> None:
+    code = f"""#include <cmath>
+#include <glm/glm.hpp>
+const float PI = 3.14159265f;
+glm::vec2 f(glm::vec2 v) {{
+    float q = std::round(std::atan2(v.y, v.x) / {step}) * {step};
+    return glm::vec2(std::cos(q), std::sin(q));
+}}
+"""
+    findings = check(tmp_path, "t.cpp", code, "--select", "NT402", "--unsafe-fixes")
+    assert codes(findings) == ["NT402"]
+    fix = findings[0]["fix"]
+    if found == "sector":
+        assert fix["applicability"] == "display-only" and "sector" in fix["message"]
+    else:
+        assert fix["applicability"] == "unsafe" and f"trigfree::{found}<glm::vec2>" in fix["message"]
+
+
+@pytest.mark.parametrize("quantize", [
+    "roundf(a / S) * S", "floorf(a / S + 0.5f) * S", "(float)lroundf(a / S) * S", "rintf(a * K) / K",
+    "nearbyintf(a * K) * S", "(float)(int)(a / S + 0.5f) * S",
+])
+def test_nt402_quantizer_spellings(tmp_path: Path, quantize: str) -> None:
+    code = f"""#include <math.h>
+#define S 0.78539816f
+#define K 1.27323954f
+void f(float x, float y, float *out) {{
+    float a = atan2f(y, x);
+    float q = {quantize};
+    out[0] = cosf(q);
+    out[1] = sinf(q);
+}}
+"""
+    assert codes(check(tmp_path, "t.c", code, "--select", "NT402")) == ["NT402"]
+
+
+def test_nt402_unit_input_is_not_normalized_again(tmp_path: Path) -> None:
+    code = """#version 450
+vec2 f(vec2 v) {
+    vec2 n = normalize(v);
+    float q = round(atan(n.y, n.x) / 0.785398) * 0.785398;
+    return vec2(cos(q), sin(q));
+}
+void main() {}
+"""
+    findings = check(tmp_path, "t.comp", code, "--select", "NT402")
+    assert codes(findings) == ["NT402"]
+
+
+@pytest.mark.parametrize("use", ["return k;", "table[k] = 1.0f; return 0;", "*angle = q; return 0;"])
+def test_nt402_quiet_when_the_octant_or_angle_is_an_output(tmp_path: Path, use: str) -> None:
+    code = f"""#include <math.h>
+float table[8];
+int f(float x, float y, float *angle, float *out) {{
+    int k = (int)lroundf(atan2f(y, x) / 0.78539816f);
+    float q = (float)k * 0.78539816f;
+    out[0] = cosf(q);
+    out[1] = sinf(q);
+    {use}
+}}
+"""
+    assert codes(check(tmp_path, "t.c", code, "--select", "NT402")) == []
+
+
+def test_nt403_hlsl_statement_pair_is_a_safe_fix(tmp_path: Path) -> None:
+    code = "float2 f(float a) { float c = cos(a); float s = sin(a); return float2(c, s); }\n"
+    findings = check(tmp_path, "t.hlsl", code, "--select", "NT403")
+    assert codes(findings) == ["NT403"] and findings[0]["fix"]["applicability"] == "safe"
+    inserted = findings[0]["fix"]["edits"][0]["content"]
+    assert "sincos(a, sin_a, cos_a);" in inserted
+
+
+@pytest.mark.parametrize(("code", "expected"), [
+    ("float f(float t) { if (sin(t) > cos(t)) return 1.0; return 0.0; }", "display-only"),  # condition
+    ("float f(float t) { float s = sin(t); t = t + 1.0; return s + cos(t); }", None),  # written between
+    ("float f(float t, bool b) { float s = sin(t); if (b) { return cos(t); } return s; }", None),  # two scopes
+    ("float f(float t) { return sin(t) + cos(2.0 * t); }", None),  # different arguments
+    ("float f(float c) { float a = acos(c); return sin(a) + cos(a); }", None),  # NT101/NT102 remove it
+])
+def test_nt403_declines_or_stays_quiet(tmp_path: Path, code: str, expected: str | None) -> None:
+    findings = [f for f in check(tmp_path, "t.hlsl", code + "\n", "--select", "NT403")]
+    if expected is None:
+        assert findings == []
+    else:
+        assert codes(findings) == ["NT403"] and findings[0]["fix"]["applicability"] == expected
+
+
+def test_nt403_never_in_glsl(tmp_path: Path) -> None:
+    code = "#version 450\nvec2 f(float a) { return vec2(cos(a), sin(a)); }\nvoid main() {}\n"
+    assert check(tmp_path, "t.comp", code, "--select", "NT403") == []
+
+
+def test_nt403_c_is_a_suggestion_and_cpp_unsafe(tmp_path: Path) -> None:
+    body = "float f(float a) { return sinf(a) * cosf(a); }\n"
+    c = check(tmp_path, "t.c", "#define _GNU_SOURCE\n#include <math.h>\n" + body, "--select", "NT403")
+    assert c[0]["fix"]["applicability"] == "display-only" and "_GNU_SOURCE" in c[0]["fix"]["message"]
+    cpp = check(tmp_path, "t.cpp", "#include <cmath>\n" + body, "--select", "NT403")
+    assert cpp[0]["fix"]["applicability"] == "unsafe"
+    gnu = check(tmp_path, "u.cpp", "#define _GNU_SOURCE\n#include <cmath>\n" + body, "--select", "NT403")
+    assert gnu[0]["fix"]["applicability"] == "safe"
+
+
+def test_nt403_defers_to_nt402(tmp_path: Path) -> None:
+    code = """float2 f(float2 v) {
+    float q = round(atan2(v.y, v.x) / 0.785398) * 0.785398;
+    return float2(cos(q), sin(q));
+}
+"""
+    assert codes(check(tmp_path, "t.hlsl", code, "--select", "NT402,NT403")) == ["NT402"]
