@@ -133,12 +133,13 @@ int main(int argc, char **argv) {
             not_unit += std::fabs(std::hypot(out[i].x, out[i].y) - 1.0) > 1e-6;
         }
         forms[f](scaled.data(), out.data(), n);
-        long wrong_scaled = 0;
+        long wrong_direction = 0, wrong_length = 0;
         for (int i = 0; i < n; ++i) {
-            double len = std::hypot(out[i].x, out[i].y);
-            wrong_scaled += index_of(out[i]) != exact[i] || std::fabs(len - 1.0) > 1e-6;
+            bool direction = index_of(out[i]) != exact[i];
+            wrong_direction += direction;
+            wrong_length += !direction && std::fabs(std::hypot(out[i].x, out[i].y) - 1.0) > 1e-6;
         }
-        std::printf("agree %d %ld %ld %ld %ld\n", f, vs_orig, vs_exact, not_unit, wrong_scaled);
+        std::printf("agree %d %ld %ld %ld %ld %ld\n", f, vs_orig, vs_exact, not_unit, wrong_direction, wrong_length);
     }
     // Speed: ABBA rounds of the original against each form, fastest of 2 samples per side.
     for (int r = 0; r < rounds; ++r) {
@@ -197,9 +198,10 @@ def run_config(flags: list[str], n: int, rounds: int, workdir: Path) -> tuple[di
     for line in out.splitlines():
         parts = line.split()
         if parts[0] == "agree":
-            f, vs_orig, vs_exact, not_unit, wrong_scaled = (int(p) for p in parts[1:])
+            f, vs_orig, vs_exact, not_unit, direction, length = (int(p) for p in parts[1:])
             agreement[FORMS[f]] = {"differs_from_original": vs_orig, "differs_from_exact": vs_exact,
-                                   "not_unit": not_unit, "wrong_without_normalize": wrong_scaled}
+                                   "not_unit": not_unit, "wrong_direction_without_normalize": direction,
+                                   "right_direction_wrong_length_without_normalize": length}
         elif parts[0] == "speed":
             _, f, a, b = int(parts[1]), int(parts[2]), float(parts[3]), float(parts[4])
             ratios[FORMS[f]].append(a / b)
@@ -230,13 +232,14 @@ def main(argv: list[str] | None = None) -> int:
     agreement = results["g++ -O2"][0]
     speed = {config: {form: median(r) for form, r in ratios.items()} for config, (_, ratios) in results.items()}
     print(f"NT402: {n} unit float vectors, {compiler_version()}, {platform.machine()}")
-    print(f"{'form':<12} {'!= original':>12} {'!= exact':>10} {'wrong |v| in [1/4,4]':>22}  " +
+    print(f"{'form':<12} {'!= original':>12} {'!= exact':>10} {'|v| in [1/4,4]: wrong dir':>26} {'not unit':>9}  " +
           "  ".join(f"{c:>20}" for c in CONFIGS))
     for form in FORMS:
         a = agreement[form]
         speeds = "  ".join(f"{speed[c][form]:>19.2f}x" if form in speed[c] else f"{'1 (baseline)':>20}" for c in CONFIGS)
         print(f"{form:<12} {a['differs_from_original']:>12} {a['differs_from_exact']:>10} "
-              f"{100 * a['wrong_without_normalize'] / n:>21.1f}%  {speeds}")
+              f"{100 * a['wrong_direction_without_normalize'] / n:>25.1f}% "
+              f"{100 * a['right_direction_wrong_length_without_normalize'] / n:>8.1f}%  {speeds}")
     print(f"NT403: g++ -O2 -S calls: {calls}")
     if args.json:
         write_json(args.json, n, rounds, agreement, speed, calls)
@@ -246,15 +249,17 @@ def main(argv: list[str] | None = None) -> int:
 def write_json(path: Path, n: int, rounds: int, agreement: dict, speed: dict, calls: dict) -> None:
     command = "bench/snap.py --json rules/studies/snap.json"
     o2, fast = speed["g++ -O2"], speed["g++ -O2 -ffast-math"]
-    wrong = {f: 100 * agreement[f]["wrong_without_normalize"] / n for f in FORMS[1:]}
+    wrong = {f: 100 * agreement[f]["wrong_direction_without_normalize"] / n for f in FORMS[1:]}
+    length = {f: 100 * agreement[f]["right_direction_wrong_length_without_normalize"] / n for f in FORMS[1:]}
     lines_402 = [
         f"{n:.0e} unit float vectors snapped to 8 directions; {compiler_version()}.",
         "Directions different from the atan2/round/cos/sin original: " + ", ".join(
             f"{f} {agreement[f]['differs_from_original']}" for f in FORMS[1:]) + ".",
         "Different from the exact nearest direction (angle in double): " + ", ".join(
             f"{f} {agreement[f]['differs_from_exact']}" for f in FORMS) + ".",
-        "Wrong snaps for |v| uniform in [1/4, 4] without normalizing: " + ", ".join(
-            f"{f} {wrong[f]:.1f}%" for f in FORMS[1:]) + " (the original is exact: atan2 ignores the length).",
+        "For |v| uniform in [1/4, 4], not normalized: wrong direction " + ", ".join(
+            f"{f} {wrong[f]:.1f}%" for f in FORMS[1:]) + "; right direction but not unit length " + ", ".join(
+            f"{f} {length[f]:.1f}%" for f in FORMS[1:]) + " (the original is exact: atan2 ignores the length).",
         "Speed original/form, g++ -O2: " + ", ".join(f"{f} {o2[f]:.2f}x" for f in FORMS[1:])
         + "; -O2 -ffast-math: " + ", ".join(f"{f} {fast[f]:.2f}x" for f in FORMS[1:])
         + f" (median of {rounds} interleaved rounds).",

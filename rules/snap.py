@@ -41,6 +41,9 @@ _MAKE_VECTOR = re.compile(r"^make_(float|double)2$")
 
 _TIES = ("a vector within rounding of a sector boundary may snap to the neighbouring direction, "
          "and v = 0 gives NaN where atan2(0, 0) = 0 gave (1, 0)")
+_TIES_4 = ("a vector on a diagonal, or within rounding of one, may snap to the other axis (snap4 gives ties to x, "
+           "round() of the angle to the next multiple away from 0); snap4 takes any length, and v = 0 gives (1, 0) "
+           "as atan2(0, 0) = 0 does")
 _UNIT_REASON = ("the reference snap functions need a unit vector (measured: 28-52% wrong snaps for |v| in "
                 "[1/4, 4] without normalizing), so the fix normalizes v first")
 
@@ -88,9 +91,9 @@ class AngleSnap(Rule):
     decided by `abs(v.x)` against `abs(v.y)`, the nearest of 8 by a grid snap
     `round(v * 1.30656296)` (1.30656296 = 1 / (2 sin(π/8))) scaled by √½ when both components
     are non-zero, or by thresholds at cos(π/8) = 0.92387953 and sin(π/8) = 0.38268343 (to full
-    float precision: six digits give 11 wrong snaps per 10M unit vectors). Measured speed,
-    g++ -O2: thresholds 5×, grid + normalize 3.2×, grid + scale 2.2× (9.3× with
-    -ffast-math), see the study below.
+    float precision: six digits give wrong snaps, 15 per 10M unit vectors measured). Speed
+    against the atan2 form, g++ -O2: see the study below (the catalog's figures are thresholds
+    5×, grid + normalize 3.2×, grid + scale 2.2×).
 
     ## Example
     ```glsl
@@ -103,8 +106,8 @@ class AngleSnap(Rule):
     ```glsl
     vec2 d = snap8(normalize(v));
     ```
-    The reference library's `snap4` / `snap8` (`trigfree::snap8<V2>(v)` in C++, `trigfree_snap8`
-    on a `float[2]` in C, pasted once into GLSL and HLSL). Steps other than π/2 and π/4 get a
+    The reference library's `snap4` / `snap8` (`trigfree::snap8<V2>(v)` in C++, CUDA and Metal,
+    `trigfree_snap8` on a `float[2]` (`_d`: `double[2]`) in C, pasted once into GLSL and HLSL). Steps other than π/2 and π/4 get a
     suggestion only: fold the vector into one sector with `abs` and a swap, and compare it with
     the sector's boundary direction.
 
@@ -113,12 +116,16 @@ class AngleSnap(Rule):
 
     ## Fix safety
     Unsafe: a vector within rounding of a sector boundary may snap to the neighbouring
-    direction (atan2's rounding and the comparison's differ there), and v = 0 gives NaN where
-    `atan2(0, 0) = 0` gave (1, 0). The reference functions need a unit vector (28-52% wrong
-    snaps for |v| in [¼, 4] otherwise), so the fix normalizes v unless it is known to be unit
-    length (a `normalize()` result, or a name or comment saying unit). Double-precision C code
-    gets no fix: the C reference function takes `float[2]`. Components assigned one by one in
-    C++ get a suggestion only: the vector type is not known.
+    direction (atan2's rounding and the comparison's differ there; at the exact diagonal
+    `roundf` of the angle goes away from 0, snap4 to the x axis), and for snap8 v = 0 gives NaN
+    where `atan2(0, 0) = 0` gave (1, 0). snap8 needs a unit vector (not normalized, |v|
+    uniform in [¼, 4] snaps to a wrong direction 15-50% of the time and to a vector of the
+    wrong length 65% more with the grid form, see the study below), so the fix normalizes v
+    unless it is known to be unit length (a `normalize()` result, or a name or comment saying
+    unit). snap4 compares `|x|` with `|y|`: any length will do, and it is not normalized
+    (v = 0 gives (1, 0), as the original does). Components assigned one by one in C++ get a
+    suggestion only: the vector type is not known. Fixes that would delete a comment inside
+    the replaced expression are suggestions too.
     """
 
     code = "NT402"
@@ -488,12 +495,15 @@ def _known_unit(ctx: FileContext, base: Node | None) -> bool:
 def _fix(ctx: FileContext, group: Group, name: str, sink: Node | None) -> Fix:
     q = group.quantized
     x, y, base = _vector_parts(ctx, q)
-    unit = _known_unit(ctx, base)
     if not (is_pure(x, ctx.dialect) and is_pure(y, ctx.dialect)):
         return ctx.display_only(f"Use the reference function `{name}` on the vector",
                                 "the vector's components have side effects and would be evaluated again")
     spelling = callee(q.atan2, ctx.dialect).spelling
-    reason = _TIES if unit else f"{_TIES}; {_UNIT_REASON}"
+    if name == "snap4":
+        unit, reason = True, _TIES_4  # |x| against |y|: the length does not matter
+    else:
+        unit = _known_unit(ctx, base)
+        reason = _TIES if unit else f"{_TIES}; {_UNIT_REASON}"
     if ctx.dialect.vec2 and ctx.dialect.helper_style == "paste":
         return _shader_fix(ctx, group, name, sink, x, y, base, unit, spelling, reason)
     if ctx.dialect.references:  # C++, CUDA, Metal: the templates of trigfree.h
@@ -565,16 +575,19 @@ def _cpp_fix(ctx, group, name, sink, x, y, base, unit, spelling, reason) -> Fix:
 
 
 def _c_fix(ctx, group, name, x, y, unit, spelling, reason) -> Fix:
-    if spelling.suffix != "f":
-        return ctx.display_only(f"Use `trigfree_{name}` on a float[2] (#include \"{_header()}\")",
-                                "the C reference function takes float[2]: a double vector would be rounded")
+    # trigfree_snap8(float v[2]) and trigfree_snap8_d(double v[2]) snap in place.
+    scalar, function = {"f": ("float", f"trigfree_{name}"), "": ("double", f"trigfree_{name}_d")}.get(
+        spelling.suffix, ("", ""))
+    if not scalar:
+        return ctx.display_only(f"Use `trigfree_{name}_d` on the vector (#include \"{_header()}\")",
+                                "the C reference functions take float[2] or double[2]: a long double vector would be rounded")
     pair = (text(x), text(y)) if unit else _normalized_pair(ctx, x, y, spelling)
     if pair is None:
-        return ctx.display_only(f"Use `trigfree_{name}`", "no hypot to normalize v with")
+        return ctx.display_only(f"Use `{function}`", "no hypot to normalize v with")
     helper = ctx.helper(name, "", _header())
-    code = f"float {{n}}[2] = {{{pair[0]}, {pair[1]}}};\ntrigfree_{name}({{n}});"
-    return _components_fix(ctx, group, code, ("{n}[0]", "{n}[1]"), helper,
-                           f"Use `trigfree_{name}` on the normalized vector", reason)
+    code = f"{scalar} {{n}}[2] = {{{pair[0]}, {pair[1]}}};\n{function}({{n}});"
+    done = "the vector" if unit else "the normalized vector"
+    return _components_fix(ctx, group, code, ("{n}[0]", "{n}[1]"), helper, f"Use `{function}` on {done}", reason)
 
 
 def _components_fix(ctx, group, declaration: str, parts: tuple[str, str], helper: Edit | None,
