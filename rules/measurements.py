@@ -109,3 +109,11 @@ def explain(code: str) -> str:
             lines.append(f"    {run['language']}: {run['functions']} functions, {run['points']} inputs, "
                          f"agree within {number(run['max_error_eps'])} eps")
     return "\n".join(lines)
+
+
+def _explain_studies(code: str, lines: list[str]) -> str:
+    """The studies of a rule (rules/studies/*.json) as `notrig rule CODE` prints them."""
+    for study in studies_of(code):
+        lines += [f"{study['title']} (regenerate: {study['command']}):"]
+        lines += [f"    {line}" for line in study["lines"]]
+    return "\n".join(lines)
