@@ -46,17 +46,18 @@ NO_COMPILER = {"metal": "no Metal compiler exists on Linux: Metal fixtures are p
 # Measured, 10^5 points per function (gcc/g++ 12 -O2, glibc 2.36, x86-64), max over C, C++ and
 # CUDA-as-C++: NT101 2.12, NT102 5.24, NT103 4.00, NT104 1.91 (the CUDA kernels, which sum
 # several rewritten helpers, give the largest).
-# NT402 (measured with a stand-in snap8/snap4 before the reference library landed: rerun):
-# 0 eps away from sector boundaries, except that the original's six-digit step 0.785398 puts
-# the 180-degree direction 6.5e-7 rad off (5.5 eps); boundary ties are ILL_CONDITIONED below.
-# NT403: 0 eps (sincos computes what sin and cos compute), C++ and CUDA-as-C++.
+# NT402 (snap8, with the reference library): max 5.27 eps, c/nt402.c snap_dir, whose original
+# steps by the six-digit 0.785398 and so puts the 180-degree direction 6.5e-7 rad off; 1.5
+# elsewhere (0.167 in double); no snap8 point on a sector boundary among the 10^5. The snap4
+# functions' ties are ILL_CONDITIONED below. NT403: 0 eps (sincos computes what sin and cos
+# compute), C++ and CUDA-as-C++ (C gets no fix).
 RUN_BOUNDS = {"NT101": 4.0, "NT102": 8.0, "NT103": 8.0, "NT104": 4.0, "NT402": 8.0, "NT403": 1.0}  # C, C++, CUDA
 # On llvmpipe the original is far from exact by itself: Mesa's acos/asin/atan are
 # approximations good to about 1e-4 relative, and no wider type has trig functions there to
 # show where the exact answer lies, so these bounds are what that error makes necessary.
 # Measured, 10^5 points (Mesa llvmpipe, LLVM 15), max over GLSL and HLSL: NT101 2500,
 # NT102 5573, NT103 1528, NT104 5281 eps.
-# NT402 (stand-in, see above): 0 eps away from ties; NT403: 0 eps on 10^5 points (HLSL).
+# NT402 (snap8): max 0.733 eps, GLSL and HLSL; NT403: 0 eps (HLSL).
 LLVMPIPE_BOUNDS = {"NT101": 4096.0, "NT102": 8192.0, "NT103": 2048.0, "NT104": 8192.0, "NT402": 8.0, "NT403": 1.0}
 # Where both results are this large they are both at the pole. Natively 1/eps (the default);
 # on llvmpipe the inaccurate angle smears a pole over |a| > 1/sqrt(eps) (tan(2*atan(1)) is
@@ -80,27 +81,19 @@ ILL_CONDITIONED: dict[tuple[str, str], tuple[float, str]] = {
     ),
     ("hlsl/nt102.hlsl", "main"): (_HALF, "sums divided(), above, into d[8]"),
 }
-# NT402: where the vector lies on a sector boundary, within rounding of it (atan2's, or on
-# llvmpipe its 1e-4 approximation), or at the origin, the original and snap8/snap4 may pick
-# neighbouring directions: a whole direction apart (the fixtures weigh the components by at
-# most 3, so at most 4 in absolute terms). Measured with a stand-in reference (10^5 points per
-# function; points off by more than 4 eps, all ties): c snap_dir 1 (the origin; the other
-# points differ by the six-digit step only), snapped_sum 2, quarter 35 (x = y = ±1, ±0.5, 0
-# and the clusters near ±1, where |x| and |y| differ by an ulp); cpp snap_dir 2, snap_quarter
-# 35; cuda snapped_sum 1; glsl snap_dir 1, snap_unit 1, quarter 15; hlsl snap_dir 1,
-# snap_quarter 19.
+# NT402, snap4: on a diagonal (x = y = ±1, ±0.5 among the exact points, and the clusters near
+# ±1, where |x| and |y| differ by an ulp or two) `round` of the angle and snap4 break the tie
+# differently (away from 0 / to the x axis), and on llvmpipe at the origin too: a whole
+# direction apart, at most 4 in absolute terms as the fixtures weigh the components. Measured,
+# 10^5 points per function, points more than 4 eps apart (all of them ties): c quarter 35,
+# cpp snap_quarter 34, glsl quarter 15, hlsl snap_quarter 21; the others within 4 eps.
 _WRONG_DIRECTION = 4.5 / 2.0**-23
-_TIES = "a tie on a sector boundary (or the origin) snaps to a neighbouring direction: measured above"
+_TIES = "snap4 breaks ties on the diagonals differently from round() of the angle: 15-35 of 10^5 points, measured above"
 ILL_CONDITIONED.update({
-    (fixture, function): (_WRONG_DIRECTION, _TIES)
-    for fixture, functions in {
-        "c/nt402.c": ("snap_dir", "snapped_sum", "quarter"),
-        "cpp/nt402.cpp": ("snap_dir", "snap_quarter"),
-        "cuda/nt402.cu": ("snapped_sum",),
-        "glsl/nt402.comp": ("snap_dir", "snap_unit", "quarter"),
-        "hlsl/nt402.hlsl": ("snap_dir", "snap_quarter"),
-    }.items()
-    for function in functions
+    ("c/nt402.c", "quarter"): (_WRONG_DIRECTION, _TIES),
+    ("cpp/nt402.cpp", "snap_quarter"): (_WRONG_DIRECTION, _TIES),
+    ("glsl/nt402.comp", "quarter"): (_WRONG_DIRECTION, _TIES),
+    ("hlsl/nt402.hlsl", "snap_quarter"): (_WRONG_DIRECTION, _TIES),
 })
 # Fixtures whose whole point is that nothing changes.
 MUST_NOT_CHANGE = ("legitimate", "ignore_file")
