@@ -106,7 +106,7 @@ class AngleSnap(Rule):
     ```glsl
     vec2 d = snap8(normalize(v));
     ```
-    The reference library's `snap4` / `snap8` (`trigfree::snap8<V2>(v)` in C++, CUDA and Metal,
+    The reference library's `snap4` / `snap8` (`trigfree::snap8<V2>(v)` in C++ and CUDA,
     `trigfree_snap8` on a `float[2]` (`_d`: `double[2]`) in C, pasted once into GLSL and HLSL). Steps other than π/2 and π/4 get a
     suggestion only: fold the vector into one sector with `abs` and a swap, and compare it with
     the sector's boundary direction.
@@ -124,8 +124,9 @@ class AngleSnap(Rule):
     unless it is known to be unit length (a `normalize()` result, or a name or comment saying
     unit). snap4 compares `|x|` with `|y|`: any length will do, and it is not normalized
     (v = 0 gives (1, 0), as the original does). Components assigned one by one in C++ get a
-    suggestion only: the vector type is not known. Fixes that would delete a comment inside
-    the replaced expression are suggestions too.
+    suggestion only: the vector type is not known; so is Metal, for which the reference library
+    has no version. Fixes that would delete a comment inside the replaced expression are
+    suggestions too.
     """
 
     code = "NT402"
@@ -499,6 +500,9 @@ def _fix(ctx: FileContext, group: Group, name: str, sink: Node | None) -> Fix:
         return ctx.display_only(f"Use the reference function `{name}` on the vector",
                                 "the vector's components have side effects and would be evaluated again")
     spelling = callee(q.atan2, ctx.dialect).spelling
+    if ctx.language.name not in getattr(reference, "FILES", {ctx.language.name: ""}):
+        return ctx.display_only(f"Snap with comparisons, as the reference library's `{name}` does "
+                                "(`notrig reference --lang c`)", "the reference library has no version for this language")
     if name == "snap4":
         unit, reason = True, _TIES_4  # |x| against |y|: the length does not matter
     else:
