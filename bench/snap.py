@@ -14,6 +14,11 @@ normalized: the fraction of wrong snaps of each trig-free form. Speed: each form
 vectors is timed in interleaved rounds (ABBA order, the fastest sample of each side per round);
 the figure is the median over rounds of original time / form time.
 
+GLSL: the same snap as a GLSL function and as `notrig check --fix --unsafe-fixes` rewrites it
+(snap8(normalize(v)), the reference's definition pasted), each in a compute shader on Mesa's
+llvmpipe (moderngl, EGL, one llvmpipe thread) whose invocations apply it 512 times to vectors
+of any length; interleaved rounds as above, median of original time / fixed time.
+
 NT403. g++ -O2 -S of a function computing sinf(x) and cosf(x) (and sin/cos in double): the
 calls in the assembly. HLSL, CUDA and Metal speeds cannot be measured here (no such GPU or
 compiler): none is claimed.
@@ -162,6 +167,91 @@ void pair_f(float x, float *s, float *c) { *s = sinf(x); *c = cosf(x); }
 void pair_d(double x, double *s, double *c) { *s = sin(x); *c = cos(x); }
 """
 
+GLSL_NAIVE = """const float NT_PI = 3.14159265;
+vec2 nt_snap(vec2 v)
+{
+    float a = atan(v.y, v.x);
+    float q = round(a / (NT_PI / 4.0)) * (NT_PI / 4.0);
+    return vec2(cos(q), sin(q));
+}
+"""
+GLSL_VECTORS = 1 << 16
+GLSL_LOCAL = 64
+
+
+def glsl_shader(functions: str) -> str:
+    return f"""#version 430
+layout(local_size_x = {GLSL_LOCAL}) in;
+layout(std430, binding = 0) readonly buffer Inputs {{ vec4 data[]; }};
+layout(std430, binding = 1) writeonly buffer Sums {{ float sums[]; }};
+{functions}
+void main() {{
+    uint gid = gl_GlobalInvocationID.x;
+    vec4 d = data[gid & {GLSL_VECTORS // 2 - 1}u];
+    vec2 acc = vec2(0.0);
+    for (uint j = 0u; j < 256u; ++j) {{
+        acc += nt_snap(d.xy) + nt_snap(d.zw);
+        d = d.yzwx * 0.99999994;
+    }}
+    sums[gid] = acc.x + acc.y;
+}}
+"""
+
+
+def fixed_glsl(workdir: Path) -> str:
+    """GLSL_NAIVE as notrig fixes it (the real console script beside this interpreter)."""
+    path = workdir / "snap.glsl"
+    path.write_text(GLSL_NAIVE)
+    notrig = Path(sys.executable).parent / "notrig"
+    subprocess.run([str(notrig), "check", "--select", "NT402", "--no-cache", "--fix", "--unsafe-fixes", "--exit-zero",
+                    "-q", str(path)], check=True, capture_output=True)
+    fixed = path.read_text()
+    if "atan" in fixed or "snap8(" not in fixed:
+        raise RuntimeError(f"notrig did not rewrite the GLSL snap:\n{fixed}")
+    return fixed
+
+
+def glsl_speed(workdir: Path, rounds: int, groups: int) -> list[float] | None:
+    """Original/fixed time ratios per round on llvmpipe, or None without moderngl/EGL."""
+    import os
+    import time
+
+    os.environ.setdefault("LP_NUM_THREADS", "1")
+    try:
+        import moderngl
+        import numpy as np
+
+        ctx = moderngl.create_standalone_context(backend="egl", require=430)
+    except Exception as error:  # no moderngl, no EGL: say so, measure nothing
+        print(f"GLSL on llvmpipe not measured: {error}", file=sys.stderr)
+        return None
+    rng = np.random.default_rng(20261213)
+    data = ctx.buffer(rng.uniform(-1.0, 1.0, 2 * GLSL_VECTORS).astype(np.float32).tobytes())
+    sums = ctx.buffer(reserve=groups * GLSL_LOCAL * 4)
+    data.bind_to_storage_buffer(0)
+    sums.bind_to_storage_buffer(1)
+    programs = [ctx.compute_shader(glsl_shader(GLSL_NAIVE)), ctx.compute_shader(glsl_shader(fixed_glsl(workdir)))]
+
+    def timed(program) -> float:
+        ctx.finish()
+        t0 = time.perf_counter()
+        program.run(groups)
+        ctx.finish()
+        return time.perf_counter() - t0
+
+    for program in programs:
+        timed(program)  # JIT and warm
+    ratios = []
+    for r in range(rounds):
+        best = [float("inf"), float("inf")]
+        for s in range(2):
+            order = (0, 1) if (r + s) % 2 == 0 else (1, 0)
+            for side in order:
+                best[side] = min(best[side], timed(programs[side]))
+        ratios.append(best[0] / best[1])
+    return ratios
+
+
 _CALL = re.compile(r"\b(?:call|jmp)\s+(sincosf|sincos|sinf|cosf|sin|cos)(?:@PLT)?\b")
 
 
@@ -229,6 +319,7 @@ def main(argv: list[str] | None = None) -> int:
         workdir = Path(tmp)
         results = {name: run_config(flags, n, rounds, workdir) for name, flags in CONFIGS.items()}
         calls = merge_calls(workdir)
+        glsl = glsl_speed(workdir, rounds, 16 if args.quick else 256)
     agreement = results["g++ -O2"][0]
     speed = {config: {form: median(r) for form, r in ratios.items()} for config, (_, ratios) in results.items()}
     print(f"NT402: {n} unit float vectors, {compiler_version()}, {platform.machine()}")
@@ -240,6 +331,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{form:<12} {a['differs_from_original']:>12} {a['differs_from_exact']:>10} "
               f"{100 * a['wrong_direction_without_normalize'] / n:>25.1f}% "
               f"{100 * a['right_direction_wrong_length_without_normalize'] / n:>8.1f}%  {speeds}")
+    if glsl is not None:
+        speed["llvmpipe"] = {"snap8(normalize(v))": median(glsl)}
+        print(f"GLSL, llvmpipe: original / snap8(normalize(v)) {median(glsl):.2f}x "
+              f"(rounds {min(glsl):.2f}-{max(glsl):.2f}x)")
     print(f"NT403: g++ -O2 -S calls: {calls}")
     if args.json:
         write_json(args.json, n, rounds, agreement, speed, calls)
@@ -264,6 +359,9 @@ def write_json(path: Path, n: int, rounds: int, agreement: dict, speed: dict, ca
         + "; -O2 -ffast-math: " + ", ".join(f"{f} {fast[f]:.2f}x" for f in FORMS[1:])
         + f" (median of {rounds} interleaved rounds).",
     ]
+    if "llvmpipe" in speed:
+        lines_402.append(f"GLSL on llvmpipe, original / snap8(normalize(v)) as notrig writes it: "
+                         f"{speed['llvmpipe']['snap8(normalize(v))']:.2f}x (median of {rounds} interleaved rounds).")
     merged = calls.get("pair_f") == ["sincosf"] and calls.get("pair_d") == ["sincos"]
     lines_403 = [
         f"g++ -O2 -S ({compiler_version()}): sinf(x) and cosf(x) compile to {calls.get('pair_f')}, "
