@@ -7,6 +7,10 @@ NT402. One C++ program (g++ -O2, and again with -O2 -ffast-math) snaps N unit fl
   thresholds6   the same with six-digit constants 0.923880
   grid+norm     g = round(v * 1.30656296) (1/(2 sin(π/8))), then g / |g|
   grid+scale    g = round(v * 1.30656296), times √½ when both components are non-zero
+  fix           what NT402's C fix writes: v / hypotf(v.x, v.y) (one hypotf call) into a
+                float[2], then the reference library's trigfree_snap8 (rules/reference/trigfree.h)
+  fix-sqrt      the same normalized by sqrtf(x*x + y*y) instead (not what notrig writes: it
+                over/underflows outside about [1e-19, 1.8e19], where atan2 does not)
 and counts, per form, the vectors whose direction differs from the original and from the exact
 nearest direction (the angle in double precision, atan2 of the float vector, rounded to the
 nearest multiple of π/4). Then the same vectors scaled by a length uniform in [1/4, 4] and not
@@ -41,8 +45,9 @@ import tempfile
 from pathlib import Path
 
 CXX = "g++"
+REFERENCE = Path(__file__).resolve().parent.parent / "rules" / "reference"
 CONFIGS = {"g++ -O2": ["-O2"], "g++ -O2 -ffast-math": ["-O2", "-ffast-math"]}
-FORMS = ("original", "thresholds", "thresholds6", "grid+norm", "grid+scale")
+FORMS = ("original", "thresholds", "thresholds6", "grid+norm", "grid+scale", "fix", "fix-sqrt")
 
 PROGRAM = r"""
 #include <algorithm>
@@ -53,6 +58,8 @@ PROGRAM = r"""
 #include <cstdlib>
 #include <random>
 #include <vector>
+
+#include "trigfree.h"
 
 struct V { float x, y; };
 
@@ -100,9 +107,29 @@ __attribute__((noinline)) void grid_scale(const V *in, V *out, int n) {
     }
 }
 
+__attribute__((noinline)) void fix(const V *in, V *out, int n) {
+    for (int i = 0; i < n; ++i) {
+        float x = in[i].x, y = in[i].y;
+        float snapped_length = hypotf(x, y);
+        float snapped[2] = {x / snapped_length, y / snapped_length};
+        trigfree_snap8(snapped);
+        out[i] = V{snapped[0], snapped[1]};
+    }
+}
+
+__attribute__((noinline)) void fix_sqrt(const V *in, V *out, int n) {
+    for (int i = 0; i < n; ++i) {
+        float x = in[i].x, y = in[i].y;
+        float length = sqrtf(x * x + y * y);
+        float snapped[2] = {x / length, y / length};
+        trigfree_snap8(snapped);
+        out[i] = V{snapped[0], snapped[1]};
+    }
+}
+
 typedef void (*Form)(const V *, V *, int);
-static const Form forms[] = {original, thresholds<0>, thresholds<1>, grid_norm, grid_scale};
-static const int NFORMS = 5;
+static const Form forms[] = {original, thresholds<0>, thresholds<1>, grid_norm, grid_scale, fix, fix_sqrt};
+static const int NFORMS = 7;
 
 static double seconds(Form f, const V *in, V *out, int n) {
     auto t0 = std::chrono::steady_clock::now();
@@ -281,7 +308,7 @@ def run_config(flags: list[str], n: int, rounds: int, workdir: Path) -> tuple[di
     src = workdir / "snap_bench.cpp"
     src.write_text(PROGRAM)
     exe = workdir / ("snap_" + "_".join(f.strip("-") for f in flags))
-    subprocess.run([CXX, "-std=c++17", *flags, str(src), "-o", str(exe)], check=True)
+    subprocess.run([CXX, "-std=c++17", f"-I{REFERENCE}", *flags, str(src), "-o", str(exe)], check=True)
     out = subprocess.run([str(exe), str(n), str(rounds)], capture_output=True, text=True, check=True).stdout
     agreement: dict[str, dict] = {}
     ratios: dict[str, list[float]] = {f: [] for f in FORMS[1:]}

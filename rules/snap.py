@@ -93,7 +93,9 @@ class AngleSnap(Rule):
     are non-zero, or by thresholds at cos(π/8) = 0.92387953 and sin(π/8) = 0.38268343 (to full
     float precision: six digits give wrong snaps, 15 per 10M unit vectors measured). Speed
     against the atan2 form, g++ -O2: see the study below (the catalog's figures are thresholds
-    5×, grid + normalize 3.2×, grid + scale 2.2×).
+    5×, grid + normalize 3.2×, grid + scale 2.2×). The fix as written for a vector of unknown
+    length pays for the normalization (one `hypot`, which never over- or underflows, then the
+    reference snap8): the study's `fix` row measures it, a smaller gain than the bare forms.
 
     ## Example
     ```glsl
@@ -568,14 +570,33 @@ def _cpp_fix(ctx, group, name, sink, x, y, base, unit, spelling, reason) -> Fix:
     elif ctx.dialect.vec2:  # Metal: no hypot, but normalize
         argument = f"{spell('normalize', spelling, ctx.dialect) or 'normalize'}({constructor}({text(x)}, {text(y)}))"
     else:
-        pair = _normalized_pair(ctx, x, y, spelling)
-        if pair is None:
+        hypot = spell("hypot", spelling, ctx.dialect)
+        if hypot is None:
             return ctx.display_only(f"Use `trigfree::{name}<{type_name}>(v)`", "no hypot to normalize v with")
+        statement = ctx.statement_of(sink)
+        edits = []
+        if _plain_statement(statement):
+            # One hypot call, not two: a libm call the compiler does not merge (errno).
+            length = _fresh_name(ctx, statement, "snapped_length")
+            edits.append(ctx.insert_before_statement(statement, f"const auto {length} = {hypot}({text(x)}, {text(y)});"))
+            pair = (f"{_operand(x)} / {length}", f"{_operand(y)} / {length}")
+        else:
+            pair = _normalized_pair(ctx, x, y, spelling)
         argument = f"{constructor}({pair[0]}, {pair[1]})"
+        call = f"trigfree::{name}<{type_name}>({argument})"
+        helper = ctx.helper(name, "", _header())
+        edits.append(Edit(sink.start_byte, sink.end_byte, call))
+        return _with_helper(ctx, group, edits, helper, f"Replace with `{call}`", reason, sink)
     call = f"trigfree::{name}<{type_name}>({argument})"
     helper = ctx.helper(name, "", _header())
     edits = [Edit(sink.start_byte, sink.end_byte, call)]
     return _with_helper(ctx, group, edits, helper, f"Replace with `{call}`", reason, sink)
+
+
+def _plain_statement(statement: Node) -> bool:
+    """A statement directly in a block, before which a declaration can go."""
+    return statement.parent is not None and statement.parent.type == "compound_statement" and \
+        statement.type in ("expression_statement", "declaration", "return_statement")
 
 
 def _c_fix(ctx, group, name, x, y, unit, spelling, reason) -> Fix:
@@ -585,11 +606,15 @@ def _c_fix(ctx, group, name, x, y, unit, spelling, reason) -> Fix:
     if not scalar:
         return ctx.display_only(f"Use `trigfree_{name}_d` on the vector (#include \"{_header()}\")",
                                 "the C reference functions take float[2] or double[2]: a long double vector would be rounded")
-    pair = (text(x), text(y)) if unit else _normalized_pair(ctx, x, y, spelling)
-    if pair is None:
+    hypot = spell("hypot", spelling, ctx.dialect)
+    if not unit and hypot is None:
         return ctx.display_only(f"Use `{function}`", "no hypot to normalize v with")
     helper = ctx.helper(name, "", _header())
-    code = f"{scalar} {{n}}[2] = {{{pair[0]}, {pair[1]}}};\n{function}({{n}});"
+    if unit:
+        code = f"{scalar} {{n}}[2] = {{{text(x)}, {text(y)}}};\n{function}({{n}});"
+    else:  # one hypot call, not two: a libm call the compiler does not merge (errno)
+        code = (f"{scalar} {{n}}_length = {hypot}({text(x)}, {text(y)});\n"
+                f"{scalar} {{n}}[2] = {{{_operand(x)} / {{n}}_length, {_operand(y)} / {{n}}_length}};\n{function}({{n}});")
     done = "the vector" if unit else "the normalized vector"
     return _components_fix(ctx, group, code, ("{n}[0]", "{n}[1]"), helper, f"Use `{function}` on {done}", reason)
 
@@ -635,7 +660,7 @@ def _fresh_name(ctx: FileContext, near: Node, stem: str) -> str:
     function = ctx.facts.function_of(near)
     scope = (function.text if function is not None else ctx.src) or b""
     name, k = stem, 1
-    while name in ctx.facts.globals or re.search(rb"\b" + name.encode() + rb"\b", scope):
+    while name in ctx.facts.globals or re.search(rb"\b" + name.encode() + rb"(?:_length)?\b", scope):
         k += 1
         name = f"{stem}{k}"
     return name
