@@ -84,8 +84,9 @@ class SinCosPair(Rule):
     def check(self, ctx: FileContext) -> Iterator[Finding]:
         if not ctx.dialect.sincos:
             return
+        taken: set[tuple[int, str]] = set()  # names declared by this pass's fixes, per function
         for calls in _pairs(ctx):
-            yield _finding(self, ctx, calls)
+            yield _finding(self, ctx, calls, taken)
 
 
 def _block(node: Node) -> Node | None:
@@ -175,13 +176,13 @@ def _written_between(ctx: FileContext, arg: Node, calls: list[Node]) -> bool:
 # --- the fix -------------------------------------------------------------------------------
 
 
-def _finding(rule: SinCosPair, ctx: FileContext, calls: list[Node]) -> Finding:
+def _finding(rule: SinCosPair, ctx: FileContext, calls: list[Node], taken: set[tuple[int, str]]) -> Finding:
     first = calls[0]
     arg = strip_parens(callee(first, ctx.dialect).args[0])
     plan = _spelling(ctx, calls, arg)
     fn = plan[1] if plan is not None else ctx.dialect.sincos
     message = f"`sin` and `cos` of the same `{_snippet(arg)}`: compute both with one `{fn}` call"
-    return ctx.finding(rule, first, message, _fix(ctx, calls, arg, plan))
+    return ctx.finding(rule, first, message, _fix(ctx, calls, arg, plan, taken))
 
 
 def _snippet(node: Node) -> str:
@@ -236,7 +237,8 @@ def _declared_type(ctx: FileContext, arg: Node) -> str | None:
     return types.pop() if len(types) == 1 else None
 
 
-def _fix(ctx: FileContext, calls: list[Node], arg: Node, plan: tuple[str, str] | None) -> Fix:
+def _fix(ctx: FileContext, calls: list[Node], arg: Node, plan: tuple[str, str] | None,
+         taken: set[tuple[int, str]]) -> Fix:
     if plan is None:
         return ctx.display_only(f"Compute both with `{ctx.dialect.sincos}`",
                                 "the type of the argument is not known from the code, so the results cannot be declared")
@@ -253,8 +255,8 @@ def _fix(ctx: FileContext, calls: list[Node], arg: Node, plan: tuple[str, str] |
     if ctx.dialect.sincos_gnu and not _defines_gnu_source(ctx.src):
         level, reason = UNSAFE, _GNU_CPP
     stem = text(arg) if arg.type == "identifier" else "x"
-    s_name = _fresh(ctx, first, f"sin_{stem}")
-    c_name = _fresh(ctx, first, f"cos_{stem}")
+    s_name = _fresh(ctx, first, f"sin_{stem}", taken)
+    c_name = _fresh(ctx, first, f"cos_{stem}", taken)
     x = text(arg)
     style = ctx.dialect.sincos_style
     if style == "pointers":
@@ -289,11 +291,15 @@ def _defines_gnu_source(src: bytes) -> bool:
     return include is None or define.start() < include.start()
 
 
-def _fresh(ctx: FileContext, near: Node, stem: str) -> str:
+def _fresh(ctx: FileContext, near: Node, stem: str, taken: set[tuple[int, str]]) -> str:
+    """`stem`, or `stem2`, ...: unused in the function, by globals and by this pass's other fixes."""
     function = ctx.facts.function_of(near)
     scope = (function.text if function is not None else ctx.src) or b""
+    key = function.id if function is not None else -1
     name, k = stem, 1
-    while name in ctx.facts.globals or re.search(rb"\b" + re.escape(name.encode()) + rb"\b", scope):
+    while name in ctx.facts.globals or (key, name) in taken or \
+            re.search(rb"\b" + re.escape(name.encode()) + rb"\b", scope):
         k += 1
         name = f"{stem}{k}"
+    taken.add((key, name))
     return name

@@ -73,6 +73,9 @@ class Group:
     quantized: Quantized
     cos: list[Node] = field(default_factory=list)
     sin: list[Node] = field(default_factory=list)
+    # Names the fixes of this file's groups declare, shared by all of them: two fixes applied in
+    # one pass must not declare the same name in one function.
+    taken: set[tuple[int, str]] = field(default_factory=set)
 
     @property
     def calls(self) -> list[Node]:
@@ -386,6 +389,7 @@ def _first_expression(root: Node) -> Node | None:
 def _groups(ctx: FileContext) -> list[Group]:
     """Every quantized angle with the cos and sin calls of it, in source order."""
     groups: dict[tuple, Group] = {}
+    taken: set[tuple[int, str]] = set()
     for call in ctx.calls("cos", "sin"):
         args = callee(call, ctx.dialect).args
         if len(args) != 1:
@@ -397,7 +401,7 @@ def _groups(ctx: FileContext) -> list[Group]:
             key: tuple = ("through", q.chain[0].value.start_byte)
         else:
             key = ("inline", ctx.statement_of(call).id, " ".join(text(args[0]).split()))
-        group = groups.setdefault(key, Group(q))
+        group = groups.setdefault(key, Group(q, taken=taken))
         (group.cos if callee(call, ctx.dialect).name == "cos" else group.sin).append(call)
     return sorted(groups.values(), key=lambda g: g.calls[0].start_byte)
 
@@ -577,7 +581,7 @@ def _cpp_fix(ctx, group, name, sink, x, y, base, unit, spelling, reason) -> Fix:
         edits = []
         if _plain_statement(statement):
             # One hypot call, not two: a libm call the compiler does not merge (errno).
-            length = _fresh_name(ctx, statement, "snapped_length")
+            length = _fresh_name(ctx, statement, "snapped_length", group.taken)
             edits.append(ctx.insert_before_statement(statement, f"const auto {length} = {hypot}({text(x)}, {text(y)});"))
             pair = (f"{_operand(x)} / {length}", f"{_operand(y)} / {length}")
         else:
@@ -632,7 +636,7 @@ def _components_fix(ctx, group, declaration: str, parts: tuple[str, str], helper
             any(s.type not in ("expression_statement", "declaration", "return_statement") for s in statements):
         return ctx.display_only(message, "the cos and sin calls are not in plain statements of one block, "
                                          "where the snapped vector could be declared")
-    name = _fresh_name(ctx, first, "snapped")
+    name = _fresh_name(ctx, first, "snapped", group.taken)
     edits = [ctx.insert_before_statement(first, declaration.replace("{n}", name))]
     for call in calls:
         part = parts[0] if call in group.cos else parts[1]
@@ -655,14 +659,18 @@ def _with_helper(ctx, group, edits: list[Edit], helper: Edit | None, message: st
     return Fix(UNSAFE, message, tuple(edits), tuple(dead), reason)
 
 
-def _fresh_name(ctx: FileContext, near: Node, stem: str) -> str:
-    """`stem`, or `stem2`, ...: a name the function does not use and no global has."""
+def _fresh_name(ctx: FileContext, near: Node, stem: str, taken: set[tuple[int, str]]) -> str:
+    """`stem`, or `stem2`, ...: a name the function does not use, no global has, and no other
+    fix of this pass declares in the function."""
     function = ctx.facts.function_of(near)
     scope = (function.text if function is not None else ctx.src) or b""
+    key = function.id if function is not None else -1
     name, k = stem, 1
-    while name in ctx.facts.globals or re.search(rb"\b" + name.encode() + rb"(?:_length)?\b", scope):
+    while name in ctx.facts.globals or (key, name) in taken or \
+            re.search(rb"\b" + name.encode() + rb"(?:_length)?\b", scope):
         k += 1
         name = f"{stem}{k}"
+    taken.add((key, name))
     return name
 
 

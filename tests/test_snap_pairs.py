@@ -146,3 +146,19 @@ def test_nt403_defers_to_nt402(tmp_path: Path) -> None:
 }
 """
     assert codes(check(tmp_path, "t.hlsl", code, "--select", "NT402,NT403")) == ["NT402"]
+
+
+def test_two_fixes_in_one_function_declare_different_names(tmp_path: Path) -> None:
+    code = """float f(float a, float b, float c, float d)
+{
+    float r = sin(a * b) * cos(a * b);
+    float t = sin(c * d) + cos(c * d);
+    return r + t;
+}
+"""
+    path = tmp_path / "t.hlsl"
+    path.write_text(code)
+    subprocess.run([*notrig_command(), "check", "--select", "NT403", "--no-cache", "--fix", "--exit-zero", "-q",
+                    str(path)], capture_output=True, text=True, timeout=120, check=True)
+    fixed = path.read_text()
+    assert "sincos(a * b, sin_x, cos_x);" in fixed and "sincos(c * d, sin_x2, cos_x2);" in fixed
