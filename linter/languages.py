@@ -70,6 +70,12 @@ class Dialect:
     # How a fix brings in a reference-library helper: "include" a header, or "paste" the
     # definition once above the first function (shading languages compile one file).
     helper_style: str = "include"
+    # Invocations run in lock-step on SIMD lanes (shaders): a branch some lanes take costs
+    # them all, so a fix avoids per-iteration branches (NT401 measured it on llvmpipe).
+    simd: bool = False
+    # Whether a matrix constructor of scalars (`mat3(...)`, Metal's `float3x3(...)`) takes
+    # columns; HLSL's `float3x3(...)` takes rows (both mean the mathematical matrix).
+    matrix_columns: bool = False
 
 
 @dataclass(frozen=True)
@@ -112,6 +118,7 @@ METAL = Dialect(
     references=True,
     sincos="sincos",
     sincos_style="returns-sine",
+    matrix_columns=True,
 )
 GLSL = Dialect(
     name="glsl",
@@ -123,8 +130,10 @@ GLSL = Dialect(
     vec2="vec2",
     c_suffixes=False,
     helper_style="paste",
+    simd=True,
     out_builtins=frozenset({"modf", "frexp", "uaddCarry", "usubBorrow", "umulExtended", "imulExtended"}),
     length_method=False,
+    matrix_columns=True,
 )
 HLSL = Dialect(
     name="hlsl",
@@ -136,6 +145,7 @@ HLSL = Dialect(
     sincos="sincos",
     sincos_style="out",
     helper_style="paste",
+    simd=True,
     out_builtins=frozenset(
         {
             "sincos",

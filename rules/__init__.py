@@ -4,7 +4,11 @@ from __future__ import annotations
 
 from notrig.linter.rule import Rule
 
+from .angles import AngleBetweenAcos, AngleThreshold, AtanOfRatio
+from .loops import LoopPhaseTrig
 from .pairs import SinCosPair
+from .rotations import AxisAngleFromVectors, QuaternionFromVectors
+from .rotations2d import EulerFromDirection, RotationFromAtan2
 from .round_trips import TrigInverseCofunction, TrigInverseIdentity, TrigMultipleOfInverse, TrigOfAtan2
 from .snap import AngleSnap
 from .suppressions import UnusedSuppression
@@ -14,6 +18,14 @@ RULES: tuple[Rule, ...] = (
     TrigInverseCofunction(),
     TrigOfAtan2(),
     TrigMultipleOfInverse(),
+    AxisAngleFromVectors(),
+    QuaternionFromVectors(),
+    RotationFromAtan2(),
+    EulerFromDirection(),
+    AngleThreshold(),
+    AngleBetweenAcos(),
+    AtanOfRatio(),
+    LoopPhaseTrig(),
     AngleSnap(),
     SinCosPair(),
     UnusedSuppression(),

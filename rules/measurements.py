@@ -114,6 +114,15 @@ def explain(code: str) -> str:
 def _explain_studies(code: str, lines: list[str]) -> str:
     """The studies of a rule (rules/studies/*.json) as `notrig rule CODE` prints them."""
     for study in studies_of(code):
+        if lines[-1]:
+            lines.append("")
         lines += [f"{study['title']} (regenerate: {study['command']}):"]
         lines += [f"    {line}" for line in study["lines"]]
+    runs = runs_of(code)
+    if runs and not rewrites_of(code):  # a rule with rewrites printed its runs already
+        lines += ["", "Fixtures compiled and run before and after `notrig check --fix --unsafe-fixes`",
+                  "(native: against the original widened to long double; llvmpipe: its own trig's error):"]
+        for run in runs:
+            lines.append(f"    {run['language']}: {run['functions']} functions, {run['points']} inputs, "
+                         f"agree within {number(run['max_error_eps'])} eps")
     return "\n".join(lines)
