@@ -38,6 +38,9 @@ class SinCosPair(Rule):
     `s = sincos(x, c)`, and C and C++ on glibc (GNU `sincos`, `sincosf`, `sincosl`). GLSL has
     no sincos: the rule is silent there.
 
+    Quiet where another rule removes the trig altogether: an inverse trig (NT101-NT104), a
+    snapped atan2 (NT402), sin/cos of a loop phase (NT401, a recurrence).
+
     Off by default: g++ -O2 already merges `sinf(x)` and `cosf(x)` into one `sincosf` call
     (tests/test_sincos_merge.py compiles such a pair with g++ -O2 -S and finds one `sincosf`
     call and no `sinf` or `cosf` in the assembly), so for C and C++ built with GCC the rewrite
@@ -85,8 +88,23 @@ class SinCosPair(Rule):
         if not ctx.dialect.sincos:
             return
         taken: set[tuple[int, str]] = set()  # names declared by this pass's fixes, per function
+        claimed = _loop_phases(ctx)
         for calls in _pairs(ctx):
+            if any(a <= c.start_byte and c.end_byte <= b for c in calls for a, b in claimed):
+                continue  # NT401 replaces these calls by a recurrence: no trig left to pair
             yield _finding(self, ctx, calls, taken)
+
+
+def _loop_phases(ctx: FileContext) -> list[tuple[int, int]]:
+    """The byte ranges NT401 reports or rewrites (sin/cos of a loop phase)."""
+    from .loops import LoopPhaseTrig  # a sibling rule; imported here, as the registry imports both
+
+    spans = []
+    for finding in LoopPhaseTrig().check(ctx):
+        spans.append((finding.start, finding.end))
+        if finding.fix is not None:
+            spans += [(e.start, e.end) for e in finding.fix.edits if e.end > e.start]
+    return spans
 
 
 def _block(node: Node) -> Node | None:

@@ -162,3 +162,21 @@ def test_two_fixes_in_one_function_declare_different_names(tmp_path: Path) -> No
                     str(path)], capture_output=True, text=True, timeout=120, check=True)
     fixed = path.read_text()
     assert "sincos(a * b, sin_x, cos_x);" in fixed and "sincos(c * d, sin_x2, cos_x2);" in fixed
+
+
+def test_nt403_leaves_loop_phases_to_nt401(tmp_path: Path) -> None:
+    code = """float circle(float cx, float cy)
+{
+    float sum = 0.0;
+    for (int i = 0; i < 32; i++) {
+        float t = 6.2831853 * i / 32.0;
+        float2 p = float2(cx, cy) + float2(cos(t), sin(t));
+        sum += dot(p, p);
+    }
+    return sum;
+}
+float2 once(float a) { return float2(cos(a), sin(a)); }
+"""
+    found = check(tmp_path, "t.hlsl", code, "--select", "NT401,NT403")
+    assert "NT401" in codes(found)
+    assert [f["location"]["row"] for f in found if f["code"] == "NT403"] == [11]
