@@ -11,6 +11,8 @@ NT402. One C++ program (g++ -O2, and again with -O2 -ffast-math) snaps N unit fl
                 float[2], then the reference library's trigfree_snap8 (rules/reference/trigfree.h)
   fix-sqrt      the same normalized by sqrtf(x*x + y*y) instead (not what notrig writes: it
                 over/underflows outside about [1e-19, 1.8e19], where atan2 does not)
+  ratio         |y| against tan(π/8) |x| and |x| against tan(π/8) |y| (0.41421356): needs no
+                unit input (not in the reference library; measured to say whether it should be)
 and counts, per form, the vectors whose direction differs from the original and from the exact
 nearest direction (the angle in double precision, atan2 of the float vector, rounded to the
 nearest multiple of π/4). Then the same vectors scaled by a length uniform in [1/4, 4] and not
@@ -47,7 +49,7 @@ from pathlib import Path
 CXX = "g++"
 REFERENCE = Path(__file__).resolve().parent.parent / "rules" / "reference"
 CONFIGS = {"g++ -O2": ["-O2"], "g++ -O2 -ffast-math": ["-O2", "-ffast-math"]}
-FORMS = ("original", "thresholds", "thresholds6", "grid+norm", "grid+scale", "fix", "fix-sqrt")
+FORMS = ("original", "thresholds", "thresholds6", "grid+norm", "grid+scale", "fix", "fix-sqrt", "ratio")
 
 PROGRAM = r"""
 #include <algorithm>
@@ -127,9 +129,21 @@ __attribute__((noinline)) void fix_sqrt(const V *in, V *out, int n) {
     }
 }
 
+__attribute__((noinline)) void ratio(const V *in, V *out, int n) {
+    const float t8 = 0.41421356f;  // tan(pi/8)
+    for (int i = 0; i < n; ++i) {
+        float x = in[i].x, y = in[i].y, ax = std::fabs(x), ay = std::fabs(y);
+        V r;
+        if (ay <= t8 * ax) r = V{std::copysign(1.0f, x), 0.0f};
+        else if (ax <= t8 * ay) r = V{0.0f, std::copysign(1.0f, y)};
+        else r = V{std::copysign(0.70710678f, x), std::copysign(0.70710678f, y)};
+        out[i] = r;
+    }
+}
+
 typedef void (*Form)(const V *, V *, int);
-static const Form forms[] = {original, thresholds<0>, thresholds<1>, grid_norm, grid_scale, fix, fix_sqrt};
-static const int NFORMS = 7;
+static const Form forms[] = {original, thresholds<0>, thresholds<1>, grid_norm, grid_scale, fix, fix_sqrt, ratio};
+static const int NFORMS = 8;
 
 static double seconds(Form f, const V *in, V *out, int n) {
     auto t0 = std::chrono::steady_clock::now();
