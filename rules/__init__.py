@@ -6,9 +6,11 @@ from notrig.linter.rule import Rule
 
 from .angles import AngleBetweenAcos, AngleThreshold, AtanOfRatio
 from .loops import LoopPhaseTrig
+from .pairs import SinCosPair
 from .rotations import AxisAngleFromVectors, QuaternionFromVectors
 from .rotations2d import EulerFromDirection, RotationFromAtan2
 from .round_trips import TrigInverseCofunction, TrigInverseIdentity, TrigMultipleOfInverse, TrigOfAtan2
+from .snap import AngleSnap
 from .suppressions import UnusedSuppression
 
 RULES: tuple[Rule, ...] = (
@@ -24,6 +26,8 @@ RULES: tuple[Rule, ...] = (
     AngleBetweenAcos(),
     AtanOfRatio(),
     LoopPhaseTrig(),
+    AngleSnap(),
+    SinCosPair(),
     UnusedSuppression(),
 )
 

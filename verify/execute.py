@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -79,6 +80,12 @@ RUN_BOUNDS.update({"NT401": 64.0})
 # reference) NT201 3500, NT202 3750 eps, at points where the original returned the identity for
 # an angle of 5e-4 rad. Twice sqrt(2 / eps):
 RUN_BOUNDS.update({"NT201": 8192.0, "NT202": 8192.0})
+# NT402 (snap8, with the reference library): max 5.27 eps, c/nt402.c snap_dir, whose original
+# steps by the six-digit 0.785398 and so puts the 180-degree direction 6.5e-7 rad off; 1.5
+# elsewhere (0.167 in double); no snap8 point on a sector boundary among the 10^5. The snap4
+# functions' ties are ILL_CONDITIONED below. NT403: 0 eps (sincos computes what sin and cos
+# compute), C++ and CUDA-as-C++ (C gets no fix).
+RUN_BOUNDS.update({"NT402": 8.0, "NT403": 1.0})
 # On llvmpipe the original is far from exact by itself: Mesa's acos/asin/atan are
 # approximations good to about 1e-4 relative, and no wider type has trig functions there to
 # show where the exact answer lies, so these bounds are what that error makes necessary.
@@ -100,11 +107,13 @@ LLVMPIPE_BOUNDS.update({"NT401": 64.0})
 # vectors, Mesa's acos being no better there). Measured, 10^5 points, max over GLSL and HLSL:
 # NT201 4090, NT202 4030 eps.
 LLVMPIPE_BOUNDS.update({"NT201": 8192.0, "NT202": 8192.0})
+# NT402 (snap8): max 0.733 eps, GLSL and HLSL; NT403: 0 eps (HLSL).
+LLVMPIPE_BOUNDS.update({"NT402": 8.0, "NT403": 1.0})
 # Where both results are this large they are both at the pole. Natively 1/eps (the default);
 # on llvmpipe the inaccurate angle smears a pole over |a| > 1/sqrt(eps) (tan(2*atan(1)) is
 # 1.5e5 there, not 1e7).
 POLE = {"native": None, "llvmpipe": float(2.0 ** 11.5)}
-NAN_AT_ORIGIN = frozenset({"NT103", "NT203"})
+NAN_AT_ORIGIN = frozenset({"NT103", "NT203", "NT402"})
 # Functions whose original is so ill-conditioned that the rule's bound cannot hold, by a factor
 # the harness cannot see from the values (not a^2, not an input): each gets its own bound in
 # eps, with the reason. They still run and are reported.
@@ -134,6 +143,20 @@ ILL_CONDITIONED: dict[tuple[str, str], tuple[float, str]] = {
         "long double reference, 6.7e6 plain)",
     ),
 }
+# NT402, snap4: on a diagonal (x = y = ±1, ±0.5 among the exact points, and the clusters near
+# ±1, where |x| and |y| differ by an ulp or two) `round` of the angle and snap4 break the tie
+# differently (away from 0 / to the x axis), and on llvmpipe at the origin too: a whole
+# direction apart, at most 4 in absolute terms as the fixtures weigh the components. Measured,
+# 10^5 points per function, points more than 4 eps apart (all of them ties): c quarter 35,
+# cpp snap_quarter 34, glsl quarter 15, hlsl snap_quarter 21; the others within 4 eps.
+_WRONG_DIRECTION = 4.5 / 2.0**-23
+_TIES = "snap4 breaks ties on the diagonals differently from round() of the angle: 15-35 of 10^5 points, measured above"
+ILL_CONDITIONED.update({
+    ("c/nt402.c", "quarter"): (_WRONG_DIRECTION, _TIES),
+    ("cpp/nt402.cpp", "snap_quarter"): (_WRONG_DIRECTION, _TIES),
+    ("glsl/nt402.comp", "quarter"): (_WRONG_DIRECTION, _TIES),
+    ("hlsl/nt402.hlsl", "snap_quarter"): (_WRONG_DIRECTION, _TIES),
+})
 # Fixtures whose whole point is that nothing changes.
 MUST_NOT_CHANGE = ("legitimate", "ignore_file")
 
@@ -220,6 +243,17 @@ def _notrig(notrig: Sequence[str], args: list[str], cwd: Path) -> subprocess.Com
     return result
 
 
+def fixture_selection(source: Path) -> list[str]:
+    """The rules a fixture is checked and fixed with: those on by default, plus the rule it is
+    named after when that one is off by default (nt403.c turns NT403 on; legitimate.c keeps it
+    off, as users get it). scripts/update-fixtures selects the same way."""
+    from notrig.rules import RULES
+
+    named = re.match(r"nt\d+", source.name.lower())  # nt201_libs.cpp is about NT201
+    own = named.group(0).upper() if named else ""
+    return ["--select", ",".join(r.code for r in RULES if r.default_enabled or r.code == own)]
+
+
 def fix_copy(source: Path, language: str, workdir: Path, notrig: Sequence[str]) -> FixedCopy:
     """Copy `source` twice and let the real notrig apply every fix to the second copy."""
     original_dir, fixed_dir = workdir / "original", workdir / "fixed"
@@ -229,9 +263,10 @@ def fix_copy(source: Path, language: str, workdir: Path, notrig: Sequence[str]) 
     fixed = fixed_dir / source.name
     shutil.copyfile(source, original)
     shutil.copyfile(source, fixed)
-    report = _notrig(notrig, ["check", "--output-format", "json", "--exit-zero", original.name], original_dir)
+    selection = fixture_selection(source)
+    report = _notrig(notrig, ["check", *selection, "--output-format", "json", "--exit-zero", original.name], original_dir)
     findings = [Finding(f["code"], f["location"]["row"] - 1) for f in json.loads(report.stdout or "[]")]
-    _notrig(notrig, ["check", "--fix", "--unsafe-fixes", "--exit-zero", fixed.name], fixed_dir)
+    _notrig(notrig, ["check", *selection, "--fix", "--unsafe-fixes", "--exit-zero", fixed.name], fixed_dir)
     grammar = LANGUAGES[language]
     return FixedCopy(source, language, original, fixed, findings, outline_file(original, grammar), outline_file(fixed, grammar))
 
