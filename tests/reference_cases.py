@@ -1,8 +1,9 @@
 """Inputs for the reference library and the checks every language's results must pass.
 
-One point is 12 numbers: a[3], b[3] (unit 3D vectors), la, lb (lengths for the general
-quaternion: it gets la*a and lb*b), p[2] (a unit 2D vector), q[2] (a 2D vector). Every language
-runs all eight functions on each point and returns 36 numbers:
+One point is 14 numbers: a[3], b[3] (unit 3D vectors), la, lb (lengths for the general
+quaternion: it gets la*a and lb*b), p[2] (a unit 2D vector), q[2] (a 2D vector), r[2] (a 2D
+vector of any length, 1e-30 to 1e30, or exactly (0, 0), for the snaps). Every language runs all
+eight functions on each point and returns 36 numbers:
 
     0-8    rotation_align(a, b), row by row
     9-12   quat_from_to_unit(a, b), (w, x, y, z)
@@ -11,8 +12,8 @@ runs all eight functions on each point and returns 36 numbers:
     26     angle_between(a, b)
     27-30  rotation_from_direction(p), row by row
     31     angle_between(p, q)
-    32-33  snap4(p)
-    34-35  snap8(p)
+    32-33  snap4(r)
+    34-35  snap8(r)
 
 The checks run in long double on the inputs as the language saw them (rounded to its float
 type) and return the worst error of each property in eps of that type, so a test can assert a
@@ -23,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-IN, OUT = 12, 36
+IN, OUT = 14, 36
 LD = np.longdouble
 
 
@@ -60,16 +61,21 @@ def points(count: int, seed: int = 4) -> np.ndarray:
     second = np.concatenate([f[1] for f in families])
     n = first.shape[0]
     lengths = 10.0 ** rng.uniform(-3, 3, (n, 2))
-    # 2D: random angles, and angles within a few ulps of every multiple of pi/8 (snap ties).
+    # 2D: random angles, and angles within 1e-13 to 1e-6 rad of every multiple of pi/8 (snap
+    # ties, for float and for double).
     phi = rng.uniform(-np.pi, np.pi, n)
     ties = n // 4
-    phi[:ties] = rng.integers(-8, 8, ties) * np.pi / 8 + rng.normal(size=ties) * 1e-6
+    phi[:ties] = rng.integers(-8, 8, ties) * np.pi / 8 + rng.normal(size=ties) * 10.0 ** rng.uniform(-13, -6, ties)
     p = np.stack([np.cos(phi), np.sin(phi)], axis=1)
     turn = phi + 10.0 ** rng.uniform(-9, 0, n)
     q = np.stack([np.cos(turn), np.sin(turn)], axis=1)
     q[: n // 2] *= -1  # half near anti-parallel to p
     q *= 10.0 ** rng.uniform(-2, 2, (n, 1))
-    return np.concatenate([first, second, lengths, p, q], axis=1)
+    # The snaps' input: p at lengths 10^U(-30, 30) (every 8th unit, every 16th exactly (+0, +0)).
+    r = p * 10.0 ** rng.uniform(-30, 30, (n, 1))
+    r[::8] = p[::8]
+    r[::16] = 0.0
+    return np.concatenate([first, second, lengths, p, q, r], axis=1)
 
 
 def rounded(inputs: np.ndarray, dtype: type) -> np.ndarray:
@@ -99,13 +105,14 @@ def _true_quat(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return q / np.sqrt((q * q).sum(axis=1, keepdims=True))
 
 
-def _snap_truth(p: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray]:
-    """(expected snap, mask of points not within 1e-5 rad of a tie)."""
-    phi = np.arctan2(p[:, 1], p[:, 0]).astype(float)
+def _snap_truth(r: np.ndarray, step: float, margin: float) -> tuple[np.ndarray, np.ndarray]:
+    """(expected snap: the atan2 angle of r, in long double, rounded to a multiple of step; mask
+    of the points more than `margin` rad from a tie). r = (+0, +0) expects (1, 0)."""
+    phi = np.arctan2(r[:, 1], r[:, 0])
     k = np.round(phi / step)
-    expected = np.stack([np.cos(k * step), np.sin(k * step)], axis=1)
+    expected = np.stack([np.cos(k * step), np.sin(k * step)], axis=1).astype(float)
     frac = np.abs(phi / step - np.floor(phi / step) - 0.5)
-    return expected, frac * step > 1e-5
+    return expected, frac * step > margin
 
 
 def check(inputs: np.ndarray, outputs: np.ndarray, dtype: type) -> dict[str, float]:
@@ -113,7 +120,7 @@ def check(inputs: np.ndarray, outputs: np.ndarray, dtype: type) -> dict[str, flo
     eps = float(np.finfo(dtype).eps)
     x = rounded(inputs, dtype)
     y = outputs.astype(LD)
-    a, b, la, lb, p, q = x[:, 0:3], x[:, 3:6], x[:, 6:7], x[:, 7:8], x[:, 8:10], x[:, 10:12]
+    a, b, la, lb, p, q, r = x[:, 0:3], x[:, 3:6], x[:, 6:7], x[:, 7:8], x[:, 8:10], x[:, 10:12], x[:, 12:14]
     R = y[:, 0:9].reshape(-1, 3, 3)
     eye = np.eye(3, dtype=LD)
     c = (a * b).sum(axis=1)
@@ -152,10 +159,15 @@ def check(inputs: np.ndarray, outputs: np.ndarray, dtype: type) -> dict[str, flo
     true_2d = np.arctan2(np.abs(p[:, 0] * q[:, 1] - p[:, 1] * q[:, 0]), (p * q).sum(axis=1))
     worst("angle_between_2d", np.abs(y[:, 31] - true_2d))
     for key, cols, step in (("snap4", slice(32, 34), np.pi / 2), ("snap8", slice(34, 36), np.pi / 4)):
-        want, clear = _snap_truth(p, step)
+        # Ties excluded: the points within 8 eps rad of one (snap8's boundary test t |x| is
+        # within about an ulp of the exact one; atan2's rounding decides the original's).
+        want, clear = _snap_truth(r, step, 8 * eps)
         wrong = np.abs(y[:, cols].astype(float) - want).max(axis=1) > 4 * eps
         found[f"{key}_wrong"] = float(wrong[clear].sum())
         found[f"{key}_checked"] = float(clear.sum())
+        zero = (r[:, 0] == 0) & (r[:, 1] == 0)
+        found[f"{key}_zero_not_x"] = float((~(y[:, cols] == np.array([1, 0])).all(axis=1))[zero].sum())
+        found[f"{key}_zero_checked"] = float(zero.sum())
     return found
 
 
@@ -186,6 +198,8 @@ BOUNDS = {
     "angle_between_2d": 6,
     "snap4_wrong": 0,
     "snap8_wrong": 0,
+    "snap4_zero_not_x": 0,  # (0, 0) -> (1, 0), as atan2(0, 0) = 0 gives
+    "snap8_zero_not_x": 0,
 }
 
 

@@ -23,7 +23,7 @@ void main()
 {
     uint g = gl_GlobalInvocationID.x;
     if (g >= tf_count) return;
-    uint i = g * 12u, o = g * 36u;
+    uint i = g * 14u, o = g * 36u;
     vec3 a = vec3(tf_in[i], tf_in[i + 1u], tf_in[i + 2u]);
     vec3 b = vec3(tf_in[i + 3u], tf_in[i + 4u], tf_in[i + 5u]);
     vec2 p = vec2(tf_in[i + 8u], tf_in[i + 9u]);
@@ -33,8 +33,9 @@ void main()
     vec4 qg = quat_from_to(a * tf_in[i + 6u], b * tf_in[i + 7u]);
     mat3 m = basis_from_direction(a);
     mat2 d = rotation_from_direction(p);
-    vec2 s4 = snap4(p);
-    vec2 s8 = snap8(p);
+    vec2 rs = vec2(tf_in[i + 12u], tf_in[i + 13u]);  // the snaps' input: any length
+    vec2 s4 = snap4(rs);
+    vec2 s8 = snap8(rs);
     for (int k = 0; k < 3; ++k)
         for (int j = 0; j < 3; ++j) {
             tf_out[o + uint(3 * k + j)] = r[j][k];          // GLSL: r[column][row]
@@ -58,7 +59,7 @@ void tf_entry(uint3 id : SV_DispatchThreadID)
 {
     uint g = id.x;
     if (g >= tf_count) return;
-    uint i = g * 12, o = g * 36;
+    uint i = g * 14, o = g * 36;
     float3 a = float3(tf_in[i], tf_in[i + 1], tf_in[i + 2]);
     float3 b = float3(tf_in[i + 3], tf_in[i + 4], tf_in[i + 5]);
     float2 p = float2(tf_in[i + 8], tf_in[i + 9]);
@@ -68,8 +69,9 @@ void tf_entry(uint3 id : SV_DispatchThreadID)
     float4 qg = quat_from_to(a * tf_in[i + 6], b * tf_in[i + 7]);
     float3x3 m = basis_from_direction(a);
     float2x2 d = rotation_from_direction(p);
-    float2 s4 = snap4(p);
-    float2 s8 = snap8(p);
+    float2 rs = float2(tf_in[i + 12], tf_in[i + 13]);  // the snaps' input: any length
+    float2 s4 = snap4(rs);
+    float2 s8 = snap8(rs);
     for (int k = 0; k < 3; ++k)
         for (int j = 0; j < 3; ++j) {
             tf_out[o + 3 * k + j] = r[k][j];                // HLSL: r[row][column]
@@ -119,4 +121,4 @@ def run(glsl: str, inputs: np.ndarray, names: tuple[str, str] = ("TfIn", "TfOut"
     return out.astype(np.float64)
 
 
-assert IN == 12 and OUT == 36  # the layouts written above
+assert IN == 14 and OUT == 36  # the layouts written above

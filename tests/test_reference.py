@@ -5,7 +5,8 @@ Each language runs all eight functions over the same points (tests/reference_cas
 near and exactly parallel and anti-parallel, along and near the axes, snap ties) and the same
 long-double checks bound the results: R*from = to, det R = +1, R^T R = I, R equal to the minimal
 rotation, unit quaternions that map u onto v, orthonormal right-handed bases, accurate angles,
-and snap4 / snap8 equal to snapping the atan2 angle (ties excluded).
+and snap4 / snap8 equal to snapping the atan2 angle (ties excluded) for vectors of lengths 1e-30
+to 1e30, and (1, 0) for (0, 0).
 """
 
 from __future__ import annotations
@@ -57,6 +58,7 @@ def _assert_properties(inputs: np.ndarray, outputs: np.ndarray, dtype: type, bou
     print({k: round(v, 2) for k, v in found.items()})
     assert not cases.violations(found, bounds), cases.violations(found, bounds)
     assert found["snap8_checked"] > 0.5 * inputs.shape[0] and found["snap4_checked"] > 0.5 * inputs.shape[0]
+    assert found["snap8_zero_checked"] > 0.05 * inputs.shape[0]
 
 
 # --- C and C++ ------------------------------------------------------------------------------

@@ -24,9 +24,9 @@
    snap4 and snap8 on Eigen::Vector2f/3f (2d/3d). Including this header again after glm or
    Eigen adds their overloads.
 
-   Preconditions, per function: rotation_align, quat_from_to_unit, basis_from_direction and
-   snap8 need unit vectors (normalize first: the result is wrong, not NaN, otherwise);
-   quat_from_to, rotation_from_direction, angle_between and snap4 take any length. Behaviour at
+   Preconditions, per function: rotation_align, quat_from_to_unit and basis_from_direction
+   need unit vectors (normalize first: the result is wrong, not NaN, otherwise);
+   quat_from_to, rotation_from_direction, angle_between, snap4 and snap8 take any length. Behaviour at
    the degenerate inputs is documented on each function below. */
 
 #ifndef TRIGFREE_H
@@ -222,18 +222,35 @@ TRIGFREE_FN void trigfree_snap4(float v[2])
     }
 }
 
-/* The UNIT vector v snapped in place to the nearest of the 8 directions at multiples of pi/4.
-   Grid snap: round(v * sqrt(1 + sqrt(1/2))) has components in {-1, 0, 1} and picks the sector
-   (sqrt(1 + sqrt(1/2)) = 1 / (2 sin(pi/8)): a component rounds to +-1 exactly when it is at
-   least sin(pi/8) in size); diagonals are then scaled by sqrt(1/2). A non-unit v gives wrong
-   sectors; v = (0, 0) gives (0, 0). Ties on a sector boundary round away from zero. */
+/* v snapped in place to the nearest of the 8 directions at multiples of pi/4, for ANY length:
+   sign and ratio tests only. |y| <= tan(pi/8) |x| is the sector of the x axis, |x| <= tan(pi/8) |y|
+   that of the y axis, the rest a diagonal (sqrt(1/2) times the signs). tan(pi/8) = sqrt(2) - 1 is
+   correctly rounded in each type, and rounding t |x| moves the boundary by at most about 1 ulp of
+   the ratio. Measured against the exact nearest direction (bench/snap.py): of 10^7 vectors of
+   lengths 1e-30 to 1e30, 0 wrong in float and in double; of 10^6 within 1e-6 rad (float) or
+   1e-14 rad (double) of a boundary, 1.0% and 0.06% wrong, where the atan2 form is 2.2% and 1.2%
+   wrong. Like the atan2/round/cos/sin snap it
+   replaces, the result is a unit vector whatever the length. v = (0, 0) gives (1, 0), like
+   atan2(0, 0) = 0; the signs are copied with copysign, so signed zeros go where atan2's do
+   ((-0, 0) gives (-1, 0), like atan2(0, -0) = pi). A computed tie (|y| == t |x| after rounding)
+   goes to the axis; the atan2 form rounds its ties (pi/8 + k pi/4 after ITS rounding) half away
+   from zero, i.e. to the diagonal at +-pi/8 and +-5pi/8 and to the axis at +-3pi/8 and +-7pi/8.
+   No float vector lies exactly on a boundary (tan(pi/8) is irrational): both forms decide the
+   vectors within about 1 ulp of one by their own rounding. NaN gives a diagonal.
+   (The catalog's grid snap, round(v * 1.30656296) with 1.30656296 = 1 / (2 sin(pi/8)), then
+   sqrt(1/2) on diagonals, is right only for unit v: a caller had to normalize first, and with
+   hypotf that was only 1.26x faster than atan2/round/cos/sin at g++ -O2 (1.69x -ffast-math),
+   where this form is 5.25x (4.92x), measured side by side.) */
 TRIGFREE_FN void trigfree_snap8(float v[2])
 {
-    const float gx = roundf(v[0] * 1.3065629648763766f);
-    const float gy = roundf(v[1] * 1.3065629648763766f);
-    const float scale = (fabsf(gx) > 0.0f && fabsf(gy) > 0.0f) ? 0.70710678118654752f : 1.0f; /* both non-zero */
-    v[0] = gx * scale;
-    v[1] = gy * scale;
+    const float ax = fabsf(v[0]), ay = fabsf(v[1]);
+    const int x_axis = ay <= 0.41421356237309504880f * ax, y_axis = !x_axis && ax <= 0.41421356237309504880f * ay;
+    /* selects, not branches: the compiler makes them conditional moves (random sectors would
+       mispredict branches) */
+    const float kx = x_axis ? 1.0f : (y_axis ? 0.0f : 0.70710678118654752f);
+    const float ky = x_axis ? 0.0f : (y_axis ? 1.0f : 0.70710678118654752f);
+    v[0] = copysignf(kx, v[0]);
+    v[1] = copysignf(ky, v[1]);
 }
 
 /* ---- double ------------------------------------------------------------------------------ */
@@ -417,18 +434,35 @@ TRIGFREE_FN void trigfree_snap4_d(double v[2])
     }
 }
 
-/* The UNIT vector v snapped in place to the nearest of the 8 directions at multiples of pi/4.
-   Grid snap: round(v * sqrt(1 + sqrt(1/2))) has components in {-1, 0, 1} and picks the sector
-   (sqrt(1 + sqrt(1/2)) = 1 / (2 sin(pi/8)): a component rounds to +-1 exactly when it is at
-   least sin(pi/8) in size); diagonals are then scaled by sqrt(1/2). A non-unit v gives wrong
-   sectors; v = (0, 0) gives (0, 0). Ties on a sector boundary round away from zero. */
+/* v snapped in place to the nearest of the 8 directions at multiples of pi/4, for ANY length:
+   sign and ratio tests only. |y| <= tan(pi/8) |x| is the sector of the x axis, |x| <= tan(pi/8) |y|
+   that of the y axis, the rest a diagonal (sqrt(1/2) times the signs). tan(pi/8) = sqrt(2) - 1 is
+   correctly rounded in each type, and rounding t |x| moves the boundary by at most about 1 ulp of
+   the ratio. Measured against the exact nearest direction (bench/snap.py): of 10^7 vectors of
+   lengths 1e-30 to 1e30, 0 wrong in float and in double; of 10^6 within 1e-6 rad (float) or
+   1e-14 rad (double) of a boundary, 1.0% and 0.06% wrong, where the atan2 form is 2.2% and 1.2%
+   wrong. Like the atan2/round/cos/sin snap it
+   replaces, the result is a unit vector whatever the length. v = (0, 0) gives (1, 0), like
+   atan2(0, 0) = 0; the signs are copied with copysign, so signed zeros go where atan2's do
+   ((-0, 0) gives (-1, 0), like atan2(0, -0) = pi). A computed tie (|y| == t |x| after rounding)
+   goes to the axis; the atan2 form rounds its ties (pi/8 + k pi/4 after ITS rounding) half away
+   from zero, i.e. to the diagonal at +-pi/8 and +-5pi/8 and to the axis at +-3pi/8 and +-7pi/8.
+   No float vector lies exactly on a boundary (tan(pi/8) is irrational): both forms decide the
+   vectors within about 1 ulp of one by their own rounding. NaN gives a diagonal.
+   (The catalog's grid snap, round(v * 1.30656296) with 1.30656296 = 1 / (2 sin(pi/8)), then
+   sqrt(1/2) on diagonals, is right only for unit v: a caller had to normalize first, and with
+   hypotf that was only 1.26x faster than atan2/round/cos/sin at g++ -O2 (1.69x -ffast-math),
+   where this form is 5.25x (4.92x), measured side by side.) */
 TRIGFREE_FN void trigfree_snap8_d(double v[2])
 {
-    const double gx = round(v[0] * 1.3065629648763766);
-    const double gy = round(v[1] * 1.3065629648763766);
-    const double scale = (fabs(gx) > 0.0 && fabs(gy) > 0.0) ? 0.70710678118654752 : 1.0; /* both non-zero */
-    v[0] = gx * scale;
-    v[1] = gy * scale;
+    const double ax = fabs(v[0]), ay = fabs(v[1]);
+    const int x_axis = ay <= 0.41421356237309504880 * ax, y_axis = !x_axis && ax <= 0.41421356237309504880 * ay;
+    /* selects, not branches: the compiler makes them conditional moves (random sectors would
+       mispredict branches) */
+    const double kx = x_axis ? 1.0 : (y_axis ? 0.0 : 0.70710678118654752);
+    const double ky = x_axis ? 0.0 : (y_axis ? 1.0 : 0.70710678118654752);
+    v[0] = copysign(kx, v[0]);
+    v[1] = copysign(ky, v[1]);
 }
 /* END GENERATED CORE */
 
@@ -604,7 +638,7 @@ detail::xy_t<V2> angle_between(const V2& a, const V2& b) {
     return detail::angle_between2(detail::array2<W, V2>(a).a, detail::array2<W, V2>(b).a);
 }
 
-// v snapped to the nearest of the 4 axis directions (any non-zero length).
+// v snapped to the nearest of the 4 axis directions (any length; (0, 0) -> (1, 0)).
 template <class V2, class W = detail::any_xy_t<V2>>
 V2 snap4(const V2& v) {
     detail::array2<W, V2> s(v);
@@ -612,7 +646,7 @@ V2 snap4(const V2& v) {
     return V2{s.a[0], s.a[1]};
 }
 
-// The unit vector v snapped to the nearest of the 8 directions at multiples of pi/4.
+// v snapped to the nearest of the 8 directions at multiples of pi/4 (any length; (0, 0) -> (1, 0)).
 template <class V2, class W = detail::any_xy_t<V2>>
 V2 snap8(const V2& v) {
     detail::array2<W, V2> s(v);

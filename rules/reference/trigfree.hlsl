@@ -4,7 +4,7 @@
 //
 // Conventions: mul(R, v) with column vectors; float3x3(...) takes ROWS, so each matrix below is
 // written row by row. Quaternions are float4(x, y, z, w): xyz the vector part, w the scalar
-// part. rotation_align, quat_from_to_unit, basis_from_direction and snap8 need unit vectors.
+// part. rotation_align, quat_from_to_unit and basis_from_direction need unit vectors.
 //
 // Each function sits between `// trigfree:begin NAME` and `// trigfree:end NAME`, inside an
 // #ifndef guard, so that notrig can paste any of them (with the helpers it calls) into a shader
@@ -165,14 +165,19 @@ float2 snap4(float2 v)
 // trigfree:begin snap8
 #ifndef TRIGFREE_SNAP8
 #define TRIGFREE_SNAP8
-// The UNIT vector v snapped to the nearest of the 8 directions at multiples of pi/4: round(v *
-// sqrt(1 + sqrt(1/2))) picks the sector (a component becomes +-1 exactly when it is at least
-// sin(pi/8) = 1 / (2 sqrt(1 + sqrt(1/2))) in size), diagonals are scaled by sqrt(1/2).
-// A non-unit v gives wrong sectors; v = (0, 0) gives (0, 0).
+// v snapped to the nearest of the 8 directions at multiples of pi/4, for ANY length, by sign and
+// ratio tests: |v.y| <= tan(pi/8) |v.x| is the x axis's sector, |v.x| <= tan(pi/8) |v.y| the y
+// axis's, the rest a diagonal. A unit vector whatever the length, like the atan/round/cos/sin
+// snap it replaces; v = (0, 0) gives (1, 0), like atan(0, 0) = 0 (signed zeros count as
+// positive). A computed tie (|v.y| == tan(pi/8) |v.x| after rounding) goes to the axis. (The grid
+// snap round(v * 1.30656296) needs a unit v: normalizing first cost most of its speed.)
 float2 snap8(float2 v)
 {
-    float2 g = round(v * 1.3065629648763766);
-    return g * ((g.x != 0.0 && g.y != 0.0) ? 0.70710678118654752 : 1.0);
+    float2 a = abs(v);
+    float2 s = float2(v.x >= 0.0 ? 1.0 : -1.0, v.y >= 0.0 ? 1.0 : -1.0);
+    if (a.y <= 0.41421356237309504880 * a.x) return float2(s.x, 0.0);
+    if (a.x <= 0.41421356237309504880 * a.y) return float2(0.0, s.y);
+    return s * 0.70710678118654752;
 }
 #endif
 // trigfree:end snap8

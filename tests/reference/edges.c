@@ -45,7 +45,23 @@ int main(void)
     d[0] = 0; d[1] = 0; trigfree_snap4(d);
     expect(d[0] == 1 && d[1] == 0, "snap4(0, 0) is (1, 0)");
     d[0] = 0; d[1] = 0; trigfree_snap8(d);
-    expect(d[0] == 0 && d[1] == 0, "snap8(0, 0) is (0, 0)");
+    expect(d[0] == 1 && d[1] == 0 && !signbit(d[1]), "snap8(0, 0) is (1, 0), as atan2(0, 0) = 0 gives");
+    d[0] = -0.0f; d[1] = 0; trigfree_snap8(d);
+    expect(d[0] == -1 && d[1] == 0, "snap8(-0, 0) is (-1, 0), as atan2(0, -0) = pi gives");
+    { /* snap8 at any length: lengths 1e-30 and 3e38 give the unit directions */
+        const float lengths[3] = {1e-30f, 1.0f, 3e38f};
+        for (k = 0; k < 3; ++k) {
+            d[0] = -0.9f * lengths[k]; d[1] = 0.3f * lengths[k]; trigfree_snap8(d);
+            expect(d[0] == -1 && d[1] == 0, "snap8 of a vector 18.4 deg from -x is -x at any length");
+            d[0] = 0.5f * lengths[k]; d[1] = -0.6f * lengths[k]; trigfree_snap8(d);
+            expect(d[0] == 0.70710678f && d[1] == -0.70710678f, "snap8 of a vector 50.2 deg below x is the diagonal");
+            d[0] = 0.1f * lengths[k]; d[1] = 0.3f * lengths[k]; trigfree_snap8(d);
+            expect(d[0] == 0 && d[1] == 1, "snap8 of a vector 71.6 deg from x is y");
+        }
+    }
+    /* a computed tie, |y| == tan(pi/8) |x| in float, goes to the axis */
+    d[0] = 1; d[1] = 0.41421356237309504880f; trigfree_snap8(d);
+    expect(d[0] == 1 && d[1] == 0, "snap8(1, tan(pi/8)) is (1, 0)");
     d[0] = -0.3f; d[1] = 0.5f; trigfree_snap4(d);
     expect(d[0] == 0 && d[1] == 1, "snap4 of a non-unit vector");
     /* basis at the poles */

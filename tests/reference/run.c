@@ -1,8 +1,8 @@
 /* Runs every function of trigfree.h (the C API) over the points of an input file and writes
    the results, for tests/test_reference.py. Compiled as C99 with -DREAL=float, or -DREAL=double -DTF_DOUBLE
    (and as C++17 to check the header there too).
-   usage: run IN OUT; IN holds a count (double) then 12 doubles per point:
-   a[3] b[3] la lb p[2] q[2]; OUT gets 36 doubles per point (see tests/reference_cases.py). */
+   usage: run IN OUT; IN holds a count (double) then 14 doubles per point:
+   a[3] b[3] la lb p[2] q[2] r[2]; OUT gets 36 doubles per point (see tests/reference_cases.py). */
 #include <stdio.h>
 #include <stdlib.h>
 #include "trigfree.h"
@@ -24,10 +24,10 @@ int main(int argc, char** argv)
     if (!in || !out || fread(&count, sizeof count, 1, in) != 1) return 2;
     n = (long)count;
     for (i = 0; i < n; ++i) {
-        double x[12], y[36];
+        double x[14], y[36];
         REAL a[3], b[3], ua[3], vb[3], p[2], q[2], r[9], qu[4], qg[4], t[3], bb[3], rd[4], s4[2], s8[2];
         REAL ang3, ang2;
-        if (fread(x, sizeof x[0], 12, in) != 12) return 2;
+        if (fread(x, sizeof x[0], 14, in) != 14) return 2;
         for (k = 0; k < 3; ++k) {
             a[k] = (REAL)x[k];
             b[k] = (REAL)x[3 + k];
@@ -46,8 +46,8 @@ int main(int argc, char** argv)
         ang3 = trigfree_angle_between_d(a, b);
         trigfree_rotation_from_direction_d(p, rd);
         ang2 = trigfree_angle_between2_d(p, q);
-        s4[0] = p[0]; s4[1] = p[1]; trigfree_snap4_d(s4);
-        s8[0] = p[0]; s8[1] = p[1]; trigfree_snap8_d(s8);
+        s4[0] = (REAL)x[12]; s4[1] = (REAL)x[13]; trigfree_snap4_d(s4);
+        s8[0] = (REAL)x[12]; s8[1] = (REAL)x[13]; trigfree_snap8_d(s8);
 #else
         trigfree_rotation_align(a, b, r);
         trigfree_quat_from_to_unit(a, b, qu);
@@ -56,8 +56,8 @@ int main(int argc, char** argv)
         ang3 = trigfree_angle_between(a, b);
         trigfree_rotation_from_direction(p, rd);
         ang2 = trigfree_angle_between2(p, q);
-        s4[0] = p[0]; s4[1] = p[1]; trigfree_snap4(s4);
-        s8[0] = p[0]; s8[1] = p[1]; trigfree_snap8(s8);
+        s4[0] = (REAL)x[12]; s4[1] = (REAL)x[13]; trigfree_snap4(s4);
+        s8[0] = (REAL)x[12]; s8[1] = (REAL)x[13]; trigfree_snap8(s8);
 #endif
         for (k = 0; k < 9; ++k) y[k] = r[k];
         for (k = 0; k < 4; ++k) y[9 + k] = qu[k];

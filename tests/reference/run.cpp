@@ -36,13 +36,14 @@ int main(int argc, char** argv) {
     double count;
     if (!in || !out || std::fread(&count, sizeof count, 1, in) != 1) return 2;
     for (long i = 0; i < long(count); ++i) {
-        double x[12], y[36];
-        if (std::fread(x, sizeof x[0], 12, in) != 12) return 2;
+        double x[14], y[36];
+        if (std::fread(x, sizeof x[0], 14, in) != 14) return 2;
         const real a[3] = {real(x[0]), real(x[1]), real(x[2])}, b[3] = {real(x[3]), real(x[4]), real(x[5])};
         const real p[2] = {real(x[8]), real(x[9])}, q[2] = {real(x[10]), real(x[11])};
+        const real rs[2] = {real(x[12]), real(x[13])};  // the snaps' input: any length
         const real la = real(x[6]), lb = real(x[7]);
         // The C core, the reference every C++ form must reproduce bit for bit.
-        real r[9], qu[4], qg[4], t[3], bb[3], rd[4], s4[2] = {p[0], p[1]}, s8[2] = {p[0], p[1]};
+        real r[9], qu[4], qg[4], t[3], bb[3], rd[4], s4[2] = {rs[0], rs[1]}, s8[2] = {rs[0], rs[1]};
         const real ua[3] = {a[0] * la, a[1] * la, a[2] * la}, vb[3] = {b[0] * lb, b[1] * lb, b[2] * lb};
         trigfree::detail::rotation_align(a, b, r);
         trigfree::detail::quat_from_to_unit(a, b, qu);
@@ -54,7 +55,7 @@ int main(int argc, char** argv) {
         real ang3, ang2;
 #if defined(TF_PLAIN)
         const V3 A{a[0], a[1], a[2]}, B{b[0], b[1], b[2]}, UA{ua[0], ua[1], ua[2]}, VB{vb[0], vb[1], vb[2]};
-        const V2 P{p[0], p[1]}, Q{q[0], q[1]};
+        const V2 P{p[0], p[1]}, Q{q[0], q[1]}, RS{rs[0], rs[1]};
         const Rows3 R = trigfree::rotation_align_rows<Rows3>(A, B);
         const Cols3 C = trigfree::rotation_align_cols<Cols3>(A, B);
         const Wxyz QU = trigfree::quat_from_to_unit_wxyz<Wxyz>(A, B);
@@ -69,7 +70,7 @@ int main(int argc, char** argv) {
         const Cols2 DC = trigfree::rotation_from_direction_cols<Cols2>(P);
         ang3 = trigfree::angle_between(A, B);
         ang2 = trigfree::angle_between(P, Q);
-        const V2 S4 = trigfree::snap4(P), S8 = trigfree::snap8(P);
+        const V2 S4 = trigfree::snap4(RS), S8 = trigfree::snap8(RS);
         for (int k = 0; k < 3; ++k)
             for (int j = 0; j < 3; ++j) {
                 same(R.m[k][j], r[3 * k + j]);
@@ -95,7 +96,7 @@ int main(int argc, char** argv) {
         using gv3 = glm::vec<3, real>;
         using gv2 = glm::vec<2, real>;
         const gv3 A(a[0], a[1], a[2]), B(b[0], b[1], b[2]), UA(ua[0], ua[1], ua[2]), VB(vb[0], vb[1], vb[2]);
-        const gv2 P(p[0], p[1]), Q(q[0], q[1]);
+        const gv2 P(p[0], p[1]), Q(q[0], q[1]), RS(rs[0], rs[1]);
         const auto R = trigfree::rotation_align(A, B);
         const gv3 RA = R * A;  // glm: column vectors, m * v
         const auto QU = trigfree::quat_from_to_unit(A, B);
@@ -104,7 +105,7 @@ int main(int argc, char** argv) {
         const auto D = trigfree::rotation_from_direction(P);
         ang3 = trigfree::angle_between(A, B);
         ang2 = trigfree::angle_between(P, Q);
-        const gv2 S4 = trigfree::snap4(P), S8 = trigfree::snap8(P);
+        const gv2 S4 = trigfree::snap4(RS), S8 = trigfree::snap8(RS);
         for (int k = 0; k < 3; ++k)
             for (int j = 0; j < 3; ++j) same(R[j][k], r[3 * k + j]);  // glm: m[column][row]
         for (int k = 0; k < 3; ++k) {
@@ -121,7 +122,7 @@ int main(int argc, char** argv) {
         using E3 = Eigen::Matrix<real, 3, 1>;
         using E2 = Eigen::Matrix<real, 2, 1>;
         const E3 A(a[0], a[1], a[2]), B(b[0], b[1], b[2]), UA(ua[0], ua[1], ua[2]), VB(vb[0], vb[1], vb[2]);
-        const E2 P(p[0], p[1]), Q(q[0], q[1]);
+        const E2 P(p[0], p[1]), Q(q[0], q[1]), RS(rs[0], rs[1]);
         const auto R = trigfree::rotation_align(A, B);
         const auto QU = trigfree::quat_from_to_unit(A, B);
         const auto QG = trigfree::quat_from_to(UA, VB);
@@ -129,7 +130,7 @@ int main(int argc, char** argv) {
         const auto D = trigfree::rotation_from_direction(P);
         ang3 = trigfree::angle_between(A, B);
         ang2 = trigfree::angle_between(P, Q);
-        const E2 S4 = trigfree::snap4(P), S8 = trigfree::snap8(P);
+        const E2 S4 = trigfree::snap4(RS), S8 = trigfree::snap8(RS);
         for (int k = 0; k < 3; ++k)
             for (int j = 0; j < 3; ++j) same(R(k, j), r[3 * k + j]);  // Eigen: m(row, col)
         for (int k = 0; k < 3; ++k) {
