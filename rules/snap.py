@@ -12,7 +12,7 @@ from tree_sitter import Node
 from notrig.linter.dataflow import SeenThrough
 from notrig.linter.fixes import Applicability, DeadDeclaration, Edit, Fix, declaration_removal
 from notrig.linter.rule import FileContext, Finding, Rule
-from notrig.linter.syntax import callee, is_pure, iter_descendants, number_value, spell, strip_parens, text
+from notrig.linter.syntax import callee, is_pure, iter_descendants, number_value, strip_parens, text
 from notrig.rules import reference
 
 UNSAFE = Applicability.UNSAFE
@@ -36,16 +36,14 @@ _GLM_PI = {"glm::pi": math.pi, "glm::half_pi": math.pi / 2, "glm::quarter_pi": m
 _STEP_TOLERANCE = 5e-5
 _STEPS = {4: math.pi / 2, 8: math.pi / 4}  # directions -> step
 _SHADER_VEC2 = re.compile(r"^(?:const\s+)?(?:vec2|dvec2|float2|double2|half2|min16float2)$")
-_UNIT_NAME = re.compile(r"unit|normali[sz]ed", re.I)
 _MAKE_VECTOR = re.compile(r"^make_(float|double)2$")
 
-_TIES = ("a vector within rounding of a sector boundary may snap to the neighbouring direction, "
-         "and v = 0 gives NaN where atan2(0, 0) = 0 gave (1, 0)")
+_TIES = ("a vector within rounding of a sector boundary may snap to the neighbouring direction (snap8 gives a "
+         "computed tie to the axis, round() of the angle to the next multiple away from 0); snap8 takes any length, "
+         "and v = 0 gives (1, 0) as atan2(0, 0) = 0 does")
 _TIES_4 = ("a vector on a diagonal, or within rounding of one, may snap to the other axis (snap4 gives ties to x, "
            "round() of the angle to the next multiple away from 0); snap4 takes any length, and v = 0 gives (1, 0) "
            "as atan2(0, 0) = 0 does")
-_UNIT_REASON = ("the reference snap functions need a unit vector (measured: 28-52% wrong snaps for |v| in "
-                "[1/4, 4] without normalizing), so the fix normalizes v first")
 
 
 @dataclass
@@ -91,14 +89,16 @@ class AngleSnap(Rule):
 
     ## Why is this bad?
     Three transcendental calls compute what comparisons do: the nearest of 4 directions is
-    decided by `abs(v.x)` against `abs(v.y)`, the nearest of 8 by a grid snap
-    `round(v * 1.30656296)` (1.30656296 = 1 / (2 sin(π/8))) scaled by √½ when both components
-    are non-zero, or by thresholds at cos(π/8) = 0.92387953 and sin(π/8) = 0.38268343 (to full
-    float precision: six digits give wrong snaps, 15 per 10M unit vectors measured). Speed
-    against the atan2 form, g++ -O2: see the study below (the catalog's figures are thresholds
-    5×, grid + normalize 3.2×, grid + scale 2.2×). The fix as written for a vector of unknown
-    length pays for the normalization (one `hypot`, which never over- or underflows, then the
-    reference snap8): the study's `fix` row measures it, a smaller gain than the bare forms.
+    decided by `abs(v.x)` against `abs(v.y)`, the nearest of 8 by `abs(v.y)` against
+    tan(π/8) `abs(v.x)` and `abs(v.x)` against tan(π/8) `abs(v.y)` (tan(π/8) = √2 − 1 =
+    0.41421356237309505), then the signs. Both tests ignore the length, as `atan2` does, so
+    the fix passes v as it is. The catalog's grid snap `round(v * 1.30656296)` (1.30656296 =
+    1 / (2 sin(π/8))) scaled by √½ when both components are non-zero, and thresholds at
+    cos(π/8) = 0.92387953, need a unit vector: the fix that normalized first (one `hypot`)
+    was only 1.26× faster than the atan2 form at g++ -O2 (1.69× with -ffast-math), where the
+    ratio form needs no normalization: 5.25× (4.92×) as the fix writes it, 6.05× in GLSL on
+    llvmpipe, and 0 wrong snaps in 10^7 vectors of lengths 1e-30 to 1e30, float and double.
+    Speed and agreement of every form: see the study below.
 
     ## Example
     ```glsl
@@ -109,26 +109,24 @@ class AngleSnap(Rule):
 
     ## Use instead
     ```glsl
-    vec2 d = snap8(normalize(v));
+    vec2 d = snap8(v);
     ```
     The reference library's `snap4` / `snap8` (`trigfree::snap8<V2>(v)` in C++ and CUDA,
-    `trigfree_snap8` on a `float[2]` (`_d`: `double[2]`) in C, pasted once into GLSL and HLSL). Steps other than π/2 and π/4 get a
-    suggestion only: fold the vector into one sector with `abs` and a swap, and compare it with
-    the sector's boundary direction.
+    `trigfree_snap8` on a `float[2]` (`_d`: `double[2]`) in C, pasted once into GLSL and HLSL),
+    for a v of any length. Steps other than π/2 and π/4 get a suggestion only: fold the vector
+    into one sector with `abs` and a swap, and compare it with the sector's boundary direction.
 
     Quiet when the quantized angle (or the octant number) is returned, stored or used as an
     index: then the angle is an output.
 
     ## Fix safety
     Unsafe: a vector within rounding of a sector boundary may snap to the neighbouring
-    direction (atan2's rounding and the comparison's differ there; at the exact diagonal
-    `roundf` of the angle goes away from 0, snap4 to the x axis), and for snap8 v = 0 gives NaN
-    where `atan2(0, 0) = 0` gave (1, 0). snap8 needs a unit vector (not normalized, |v|
-    uniform in [¼, 4] snaps to a wrong direction 15-50% of the time and to a vector of the
-    wrong length 65% more with the grid form, see the study below), so the fix normalizes v
-    unless it is known to be unit length (a `normalize()` result, or a name or comment saying
-    unit). snap4 compares `|x|` with `|y|`: any length will do, and it is not normalized
-    (v = 0 gives (1, 0), as the original does). Components assigned one by one in C++ get a
+    direction (atan2's rounding and the comparison's differ there; a tie of the angle goes away
+    from 0 under `round`, a computed tie goes to the axis in snap8 and to the x axis in snap4).
+    No float vector lies exactly on a boundary of 8 (tan(π/8) is irrational), so these are the
+    vectors within about an ulp of one. v = 0 gives (1, 0) in both, as `atan2(0, 0) = 0` does
+    (but `atan2(0, -0)` = π gave (-1, 0): signed zeros count as positive). Any length snaps
+    as the original does; nothing is normalized. Components assigned one by one in C++ get a
     suggestion only: the vector type is not known; so is Metal, for which the reference library
     has no version. Fixes that would delete a comment inside the replaced expression are
     suggestions too.
@@ -136,7 +134,7 @@ class AngleSnap(Rule):
 
     code = "NT402"
     name = "atan2-snap"
-    summary = "`atan2` rounded to a multiple of π/4 and back through cos/sin → `snap8(normalize(v))`"
+    summary = "`atan2` rounded to a multiple of π/4 and back through cos/sin → `snap8(v)`"
     needs = (b"atan",)
 
     def check(self, ctx: FileContext) -> Iterator[Finding]:
@@ -480,25 +478,6 @@ def _vector_parts(ctx: FileContext, q: Quantized) -> tuple[Node, Node, Node | No
     return x, y, base
 
 
-def _known_unit(ctx: FileContext, base: Node | None) -> bool:
-    """A normalize() result, or a variable whose name or declaration comment says unit."""
-    if base is None:
-        return False
-    chain: list[SeenThrough] = []
-    value = _resolved(ctx, base, chain)
-    if value.type == "call_expression" and callee(value, ctx.dialect).name == "normalize":
-        return True
-    var = ctx.facts.variable_of(base)
-    if var is None:
-        return False
-    if _UNIT_NAME.search(var.name):
-        return True
-    line_end = ctx.src.find(b"\n", var.declaration.end_byte)
-    line_start = ctx.src.rfind(b"\n", 0, var.declaration.start_byte) + 1
-    line = ctx.src[line_start: line_end if line_end >= 0 else len(ctx.src)]
-    return bool(re.search(rb"(?://|/\*).*\bunit\b", line, re.I))
-
-
 def _fix(ctx: FileContext, group: Group, name: str, sink: Node | None) -> Fix:
     q = group.quantized
     x, y, base = _vector_parts(ctx, q)
@@ -509,36 +488,17 @@ def _fix(ctx: FileContext, group: Group, name: str, sink: Node | None) -> Fix:
     if ctx.language.name not in getattr(reference, "FILES", {ctx.language.name: ""}):
         return ctx.display_only(f"Snap with comparisons, as the reference library's `{name}` does "
                                 "(`notrig reference --lang c`)", "the reference library has no version for this language")
-    if name == "snap4":
-        unit, reason = True, _TIES_4  # |x| against |y|: the length does not matter
-    else:
-        unit = _known_unit(ctx, base)
-        reason = _TIES if unit else f"{_TIES}; {_UNIT_REASON}"
+    # Both snaps are sign and ratio tests (|x| against |y|, |y| against tan(pi/8) |x|): like
+    # atan2, they ignore the length, so v goes in as it is, never normalized.
+    reason = _TIES_4 if name == "snap4" else _TIES
     if ctx.dialect.vec2 and ctx.dialect.helper_style == "paste":
-        return _shader_fix(ctx, group, name, sink, x, y, base, unit, spelling, reason)
+        return _shader_fix(ctx, group, name, sink, x, y, base, reason)
     if ctx.dialect.references:  # C++, CUDA, Metal: the templates of trigfree.h
-        return _cpp_fix(ctx, group, name, sink, x, y, base, unit, spelling, reason)
-    return _c_fix(ctx, group, name, x, y, unit, spelling, reason)
+        return _cpp_fix(ctx, group, name, sink, x, y, base, reason)
+    return _c_fix(ctx, group, name, x, y, spelling, reason)
 
 
-def _normalized_pair(ctx: FileContext, x: Node, y: Node, spelling) -> tuple[str, str] | None:
-    hypot = spell("hypot", spelling, ctx.dialect)
-    if hypot is None:
-        return None
-    xs, ys = _operand(x), _operand(y)
-    h = f"{hypot}({text(x)}, {text(y)})"
-    return f"{xs} / {h}", f"{ys} / {h}"
-
-
-def _operand(node: Node) -> str:
-    """Text of a node fit to stand left of `/`."""
-    if node.type in ("identifier", "field_expression", "number_literal", "call_expression", "subscript_expression",
-                     "parenthesized_expression"):
-        return text(node)
-    return f"({text(node)})"
-
-
-def _shader_fix(ctx, group, name, sink, x, y, base, unit, spelling, reason) -> Fix:
+def _shader_fix(ctx, group, name, sink, x, y, base, reason) -> Fix:
     definition = _definition(ctx, name)
     if definition is None:
         return ctx.display_only(f"Use the reference function `{name}` (notrig reference --lang {ctx.language.name})",
@@ -548,8 +508,7 @@ def _shader_fix(ctx, group, name, sink, x, y, base, unit, spelling, reason) -> F
         vector = text(base)
     else:
         vector = f"{ctx.dialect.vec2}({text(x)}, {text(y)})"
-    argument = vector if unit else f"{spell('normalize', spelling, ctx.dialect) or 'normalize'}({vector})"
-    call = f"{name}({argument})"
+    call = f"{name}({vector})"
     helper = ctx.helper(name, definition, _header())
     if sink is not None:
         edits = [Edit(sink.start_byte, sink.end_byte, call)]
@@ -558,7 +517,7 @@ def _shader_fix(ctx, group, name, sink, x, y, base, unit, spelling, reason) -> F
                            helper, f"Use `{call}`", reason)
 
 
-def _cpp_fix(ctx, group, name, sink, x, y, base, unit, spelling, reason) -> Fix:
+def _cpp_fix(ctx, group, name, sink, x, y, base, reason) -> Fix:
     if sink is None or sink.type != "call_expression":
         return ctx.display_only(f"Build the vector with `trigfree::{name}<V2>(v)` (#include \"{_header()}\")",
                                 "the components are assigned one by one, so the vector type is not known")
@@ -567,60 +526,26 @@ def _cpp_fix(ctx, group, name, sink, x, y, base, unit, spelling, reason) -> Fix:
     made = _MAKE_VECTOR.match(constructor)
     type_name = f"{made.group(1)}2" if made else constructor
     var = ctx.facts.variable_of(base) if base is not None else None
-    if unit and var is not None and " ".join(var.type_text.replace("const", "").split()) == type_name:
+    if var is not None and " ".join(var.type_text.replace("const", "").split()) == type_name:
         argument = text(base)
-    elif unit:
-        argument = f"{constructor}({text(x)}, {text(y)})"
-    elif ctx.dialect.vec2:  # Metal: no hypot, but normalize
-        argument = f"{spell('normalize', spelling, ctx.dialect) or 'normalize'}({constructor}({text(x)}, {text(y)}))"
     else:
-        hypot = spell("hypot", spelling, ctx.dialect)
-        if hypot is None:
-            return ctx.display_only(f"Use `trigfree::{name}<{type_name}>(v)`", "no hypot to normalize v with")
-        statement = ctx.statement_of(sink)
-        edits = []
-        if _plain_statement(statement):
-            # One hypot call, not two: a libm call the compiler does not merge (errno).
-            length = _fresh_name(ctx, statement, "snapped_length", group.taken)
-            edits.append(ctx.insert_before_statement(statement, f"const auto {length} = {hypot}({text(x)}, {text(y)});"))
-            pair = (f"{_operand(x)} / {length}", f"{_operand(y)} / {length}")
-        else:
-            pair = _normalized_pair(ctx, x, y, spelling)
-        argument = f"{constructor}({pair[0]}, {pair[1]})"
-        call = f"trigfree::{name}<{type_name}>({argument})"
-        helper = ctx.helper(name, "", _header())
-        edits.append(Edit(sink.start_byte, sink.end_byte, call))
-        return _with_helper(ctx, group, edits, helper, f"Replace with `{call}`", reason, sink)
+        argument = f"{constructor}({text(x)}, {text(y)})"
     call = f"trigfree::{name}<{type_name}>({argument})"
     helper = ctx.helper(name, "", _header())
     edits = [Edit(sink.start_byte, sink.end_byte, call)]
     return _with_helper(ctx, group, edits, helper, f"Replace with `{call}`", reason, sink)
 
 
-def _plain_statement(statement: Node) -> bool:
-    """A statement directly in a block, before which a declaration can go."""
-    return statement.parent is not None and statement.parent.type == "compound_statement" and \
-        statement.type in ("expression_statement", "declaration", "return_statement")
-
-
-def _c_fix(ctx, group, name, x, y, unit, spelling, reason) -> Fix:
+def _c_fix(ctx, group, name, x, y, spelling, reason) -> Fix:
     # trigfree_snap8(float v[2]) and trigfree_snap8_d(double v[2]) snap in place.
     scalar, function = {"f": ("float", f"trigfree_{name}"), "": ("double", f"trigfree_{name}_d")}.get(
         spelling.suffix, ("", ""))
     if not scalar:
         return ctx.display_only(f"Use `trigfree_{name}_d` on the vector (#include \"{_header()}\")",
                                 "the C reference functions take float[2] or double[2]: a long double vector would be rounded")
-    hypot = spell("hypot", spelling, ctx.dialect)
-    if not unit and hypot is None:
-        return ctx.display_only(f"Use `{function}`", "no hypot to normalize v with")
     helper = ctx.helper(name, "", _header())
-    if unit:
-        code = f"{scalar} {{n}}[2] = {{{text(x)}, {text(y)}}};\n{function}({{n}});"
-    else:  # one hypot call, not two: a libm call the compiler does not merge (errno)
-        code = (f"{scalar} {{n}}_length = {hypot}({text(x)}, {text(y)});\n"
-                f"{scalar} {{n}}[2] = {{{_operand(x)} / {{n}}_length, {_operand(y)} / {{n}}_length}};\n{function}({{n}});")
-    done = "the vector" if unit else "the normalized vector"
-    return _components_fix(ctx, group, code, ("{n}[0]", "{n}[1]"), helper, f"Use `{function}` on {done}", reason)
+    code = f"{scalar} {{n}}[2] = {{{text(x)}, {text(y)}}};\n{function}({{n}});"
+    return _components_fix(ctx, group, code, ("{n}[0]", "{n}[1]"), helper, f"Use `{function}` on the vector", reason)
 
 
 def _components_fix(ctx, group, declaration: str, parts: tuple[str, str], helper: Edit | None,

@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 from pathlib import Path
 
 import pytest
 
+from notrig.linter.languages import LANGUAGES
+from notrig.linter.rule import FileContext
+from notrig.rules import BY_CODE
 from tools import FIXTURES, notrig_command
 
 
@@ -73,7 +77,57 @@ void f(float x, float y, float *out) {{
     assert codes(check(tmp_path, "t.c", code, "--select", "NT402")) == ["NT402"]
 
 
-def test_nt402_unit_input_is_not_normalized_again(tmp_path: Path) -> None:
+_SNAP_GLSL = """#version 450
+vec2 f(vec2 v) {
+    float q = round(atan(v.y, v.x) / 0.785398) * 0.785398;
+    return vec2(cos(q), sin(q));
+}
+void main() {}
+"""
+_SNAP_C = """#include <math.h>
+void f(float x, float y, float *out) {
+    float q = roundf(atan2f(y, x) / 0.78539816f) * 0.78539816f;
+    out[0] = cosf(q);
+    out[1] = sinf(q);
+}
+"""
+_SNAP_CPP = """#include <cmath>
+#include <glm/glm.hpp>
+glm::vec2 f(float x, float y) {
+    float q = std::round(std::atan2(y, x) / 0.78539816f) * 0.78539816f;
+    return glm::vec2(std::cos(q), std::sin(q));
+}
+"""
+
+
+@pytest.mark.parametrize(("name", "code", "call"), [
+    ("t.comp", _SNAP_GLSL, "snap8(v)"),
+    ("t.c", _SNAP_C, "float snapped[2] = {x, y};\n    trigfree_snap8(snapped);"),
+    ("t.cpp", _SNAP_CPP, "trigfree::snap8<glm::vec2>(glm::vec2(x, y))"),
+])
+def test_nt402_snaps_v_as_it_is(tmp_path: Path, name: str, code: str, call: str) -> None:
+    """snap8 is length-free (sign and ratio tests): the fix passes v unnormalized in every
+    language, and its reason gives what v = 0 becomes."""
+    findings = check(tmp_path, name, code, "--select", "NT402", "--unsafe-fixes")
+    assert codes(findings) == ["NT402"]
+    fix = findings[0]["fix"]
+    written = re.sub(r"//[^\n]*|/\*.*?\*/", "", "".join(e["content"] for e in fix["edits"]), flags=re.DOTALL)
+    assert fix["applicability"] == "unsafe" and call in written
+    assert "normalize" not in written and "hypot" not in written and "length" not in written
+    reason = _nt402_reason(name, code)
+    assert "v = 0 gives (1, 0)" in reason and "any length" in reason and "NaN" not in reason
+
+
+def _nt402_reason(name: str, code: str) -> str:
+    """The fix's one-sentence reason (the JSON output does not carry it), from the rule itself."""
+    lang = LANGUAGES[{".comp": "glsl", ".c": "c", ".cpp": "cpp"}[Path(name).suffix]]
+    src = code.encode()
+    ctx = FileContext(lang, src, lang.parser().parse(src), None)
+    [finding] = list(BY_CODE["NT402"].check(ctx))
+    return finding.fix.reason
+
+
+def test_nt402_unit_input_is_snapped_as_it_is(tmp_path: Path) -> None:
     code = """#version 450
 vec2 f(vec2 v) {
     vec2 n = normalize(v);
@@ -82,8 +136,9 @@ vec2 f(vec2 v) {
 }
 void main() {}
 """
-    findings = check(tmp_path, "t.comp", code, "--select", "NT402")
+    findings = check(tmp_path, "t.comp", code, "--select", "NT402", "--unsafe-fixes")
     assert codes(findings) == ["NT402"]
+    assert "snap8(n)" in "".join(e["content"] for e in findings[0]["fix"]["edits"])
 
 
 @pytest.mark.parametrize("use", ["return k;", "table[k] = 1.0f; return 0;", "*angle = q; return 0;"])

@@ -80,10 +80,11 @@ RUN_BOUNDS.update({"NT401": 64.0})
 # reference) NT201 3500, NT202 3750 eps, at points where the original returned the identity for
 # an angle of 5e-4 rad. Twice sqrt(2 / eps):
 RUN_BOUNDS.update({"NT201": 8192.0, "NT202": 8192.0})
-# NT402 (snap8, with the reference library): max 5.27 eps, c/nt402.c snap_dir, whose original
-# steps by the six-digit 0.785398 and so puts the 180-degree direction 6.5e-7 rad off; 1.5
-# elsewhere (0.167 in double); no snap8 point on a sector boundary among the 10^5. The snap4
-# functions' ties are ILL_CONDITIONED below. NT403: 0 eps (sincos computes what sin and cos
+# NT402 (snap8 of v as it is, the reference's length-free ratio form): max 5.27 eps, c/nt402.c
+# snap_dir, whose original steps by the six-digit 0.785398 and so puts the 180-degree direction
+# 6.5e-7 rad off; 1.5 elsewhere (0.167 in double), 10^5 points; the origin agrees natively
+# (atan2(0, 0) = 0 and snap8(0, 0) both give (1, 0)). One snap8 point of the 10^5 lies on a
+# sector boundary (cuda snapped_sum) and the snap4 functions' ties: ILL_CONDITIONED below. NT403: 0 eps (sincos computes what sin and cos
 # compute), C++ and CUDA-as-C++ (C gets no fix).
 RUN_BOUNDS.update({"NT402": 8.0, "NT403": 1.0})
 # On llvmpipe the original is far from exact by itself: Mesa's acos/asin/atan are
@@ -107,13 +108,14 @@ LLVMPIPE_BOUNDS.update({"NT401": 64.0})
 # vectors, Mesa's acos being no better there). Measured, 10^5 points, max over GLSL and HLSL:
 # NT201 4090, NT202 4030 eps.
 LLVMPIPE_BOUNDS.update({"NT201": 8192.0, "NT202": 8192.0})
-# NT402 (snap8): max 0.733 eps, GLSL and HLSL; NT403: 0 eps (HLSL).
+# NT402 (snap8): max 0.733 eps, GLSL and HLSL, at every point but the origin (ILL_CONDITIONED
+# below); NT403: 0 eps (HLSL).
 LLVMPIPE_BOUNDS.update({"NT402": 8.0, "NT403": 1.0})
 # Where both results are this large they are both at the pole. Natively 1/eps (the default);
 # on llvmpipe the inaccurate angle smears a pole over |a| > 1/sqrt(eps) (tan(2*atan(1)) is
 # 1.5e5 there, not 1e7).
 POLE = {"native": None, "llvmpipe": float(2.0 ** 11.5)}
-NAN_AT_ORIGIN = frozenset({"NT103", "NT203", "NT402"})
+NAN_AT_ORIGIN = frozenset({"NT103", "NT203"})
 # Functions whose original is so ill-conditioned that the rule's bound cannot hold, by a factor
 # the harness cannot see from the values (not a^2, not an input): each gets its own bound in
 # eps, with the reason. They still run and are reported.
@@ -156,6 +158,23 @@ ILL_CONDITIONED.update({
     ("cpp/nt402.cpp", "snap_quarter"): (_WRONG_DIRECTION, _TIES),
     ("glsl/nt402.comp", "quarter"): (_WRONG_DIRECTION, _TIES),
     ("hlsl/nt402.hlsl", "snap_quarter"): (_WRONG_DIRECTION, _TIES),
+})
+# NT402, snap8, 10^5 points each (NOTRIG_VERIFY_FULL=1). Natively one point on a sector
+# boundary: cuda snapped_sum at (x, y) = (-0.41417014, 0.99989519) in float, |x|/|y| 1.3e-8
+# below tan(pi/8), so the exact nearest direction is +y; the fix gives +y (2.0), atan2f and
+# roundf of the original the diagonal (0.707). Every other point within 1.5 eps. On llvmpipe at
+# the origin (the exact point (0, 0)) the original is undefined: GLSL/HLSL atan(0, 0) gives
+# (-sqrt(1/2), sqrt(1/2)) there and normalize(0) NaN, where snap8 gives (1, 0) (as C's
+# atan2(0, 0) = 0 does) and a diagonal for NaN; every other point within 0.733 eps.
+_BOUNDARY = ("a vector on a sector boundary snaps by atan2's rounding in the original and by the ratio test in the "
+             "fix: 1 of 10^5 points, where the fix gives the exact nearest direction, measured above")
+_ORIGIN = ("atan(0, 0) and normalize(0) are undefined in GLSL/HLSL (llvmpipe: a diagonal), snap8 gives (1, 0) "
+           "there: the origin only, 0.733 eps elsewhere, measured above")
+ILL_CONDITIONED.update({
+    ("cuda/nt402.cu", "snapped_sum"): (_WRONG_DIRECTION, _BOUNDARY),
+    ("glsl/nt402.comp", "snap_dir"): (_WRONG_DIRECTION, _ORIGIN),
+    ("glsl/nt402.comp", "snap_unit"): (_WRONG_DIRECTION, _ORIGIN),
+    ("hlsl/nt402.hlsl", "snap_dir"): (_WRONG_DIRECTION, _ORIGIN),
 })
 # Fixtures whose whole point is that nothing changes.
 MUST_NOT_CHANGE = ("legitimate", "ignore_file")
