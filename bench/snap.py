@@ -7,12 +7,12 @@ NT402. One C++ program (g++ -O2, and again with -O2 -ffast-math) snaps N unit fl
   thresholds6   the same with six-digit constants 0.923880
   grid+norm     g = round(v * 1.30656296) (1/(2 sin(π/8))), then g / |g|
   grid+scale    g = round(v * 1.30656296), times √½ when both components are non-zero
-  fix           what NT402's C fix writes: v / hypotf(v.x, v.y) (one hypotf call) into a
-                float[2], then the reference library's trigfree_snap8 (rules/reference/trigfree.h)
-  fix-sqrt      the same normalized by sqrtf(x*x + y*y) instead (not what notrig writes: it
-                over/underflows outside about [1e-19, 1.8e19], where atan2 does not)
-  ratio         |y| against tan(π/8) |x| and |x| against tan(π/8) |y| (0.41421356): needs no
-                unit input (not in the reference library; measured to say whether it should be)
+  fix           what NT402's C fix writes: v copied into a float[2], not normalized, then the
+                reference library's trigfree_snap8 (rules/reference/trigfree.h: the ratio form)
+  hypot+grid    NT402's former fix: v / hypotf(v.x, v.y) (one hypotf call), then the grid+scale
+                snap the reference had then (it needed a unit vector)
+  ratio         |y| against tan(π/8) |x| and |x| against tan(π/8) |y| (0.41421356), written
+                inline here: needs no unit input
 and counts, per form, the vectors whose direction differs from the original and from the exact
 nearest direction (the angle in double precision, atan2 of the float vector, rounded to the
 nearest multiple of π/4). Then the same vectors scaled by a length uniform in [1/4, 4] and not
@@ -20,8 +20,14 @@ normalized: the fraction of wrong snaps of each trig-free form. Speed: each form
 vectors is timed in interleaved rounds (ABBA order, the fastest sample of each side per round);
 the figure is the median over rounds of original time / form time.
 
+Lengths (g++ -O2 only): 10^7 vectors of lengths 10^U(-30, 30) and uniform angles, rounded to
+float and kept in double, then 10^6 within 1e-6 rad (float) / 1e-14 rad (double) of a sector
+boundary: how many trigfree_snap8 / trigfree_snap8_d and the atan2 originals (float and double)
+put in another direction than the exact nearest one (decided exactly in a wider type), and how
+many the reference puts elsewhere than the original of its precision.
+
 GLSL: the same snap as a GLSL function and as `notrig check --fix --unsafe-fixes` rewrites it
-(snap8(normalize(v)), the reference's definition pasted), each in a compute shader on Mesa's
+(snap8(v), the reference's definition pasted), each in a compute shader on Mesa's
 llvmpipe (moderngl, EGL, one llvmpipe thread) whose invocations apply it 512 times to vectors
 of any length; interleaved rounds as above, median of original time / fixed time.
 
@@ -49,7 +55,7 @@ from pathlib import Path
 CXX = "g++"
 REFERENCE = Path(__file__).resolve().parent.parent / "rules" / "reference"
 CONFIGS = {"g++ -O2": ["-O2"], "g++ -O2 -ffast-math": ["-O2", "-ffast-math"]}
-FORMS = ("original", "thresholds", "thresholds6", "grid+norm", "grid+scale", "fix", "fix-sqrt", "ratio")
+FORMS = ("original", "thresholds", "thresholds6", "grid+norm", "grid+scale", "fix", "hypot+grid", "ratio")
 
 PROGRAM = r"""
 #include <algorithm>
@@ -111,21 +117,20 @@ __attribute__((noinline)) void grid_scale(const V *in, V *out, int n) {
 
 __attribute__((noinline)) void fix(const V *in, V *out, int n) {
     for (int i = 0; i < n; ++i) {
-        float x = in[i].x, y = in[i].y;
-        float snapped_length = hypotf(x, y);
-        float snapped[2] = {x / snapped_length, y / snapped_length};
+        float snapped[2] = {in[i].x, in[i].y};
         trigfree_snap8(snapped);
         out[i] = V{snapped[0], snapped[1]};
     }
 }
 
-__attribute__((noinline)) void fix_sqrt(const V *in, V *out, int n) {
+// NT402's former fix: one hypotf, the division, then the grid snap the reference had then.
+__attribute__((noinline)) void hypot_grid(const V *in, V *out, int n) {
     for (int i = 0; i < n; ++i) {
         float x = in[i].x, y = in[i].y;
-        float length = sqrtf(x * x + y * y);
-        float snapped[2] = {x / length, y / length};
-        trigfree_snap8(snapped);
-        out[i] = V{snapped[0], snapped[1]};
+        float snapped_length = hypotf(x, y);
+        float gx = std::round(x / snapped_length * 1.30656296f), gy = std::round(y / snapped_length * 1.30656296f);
+        float k = (gx != 0.0f && gy != 0.0f) ? 0.70710678f : 1.0f;
+        out[i] = V{gx * k, gy * k};
     }
 }
 
@@ -142,8 +147,67 @@ __attribute__((noinline)) void ratio(const V *in, V *out, int n) {
 }
 
 typedef void (*Form)(const V *, V *, int);
-static const Form forms[] = {original, thresholds<0>, thresholds<1>, grid_norm, grid_scale, fix, fix_sqrt, ratio};
+static const Form forms[] = {original, thresholds<0>, thresholds<1>, grid_norm, grid_scale, fix, hypot_grid, ratio};
 static const int NFORMS = 8;
+
+// The exact nearest of the 8 directions (index k: k pi/4) of (x, y), computed in W, a wider type
+// in which it is exact: |y| < tan(pi/8) |x| iff (|x| + |y|)^2 < 2 x^2. Near a boundary |x| and |y|
+// are within a factor 4, so the sum has at most 2 bits more than the input type and its square
+// fits W (double for float inputs: 2 * 26 <= 53; __float128 for double: 2 * 55 <= 113); far
+// from one, W's rounding cannot change the answer. No vector lies exactly on a boundary.
+template <class W>
+static int exact_index(W x, W y) {
+    W ax = x < 0 ? -x : x, ay = y < 0 ? -y : y, s = ax + ay;
+    if (ax == 0 && ay == 0) return 0;
+    if (s * s < 2 * ax * ax) return x >= 0 ? 0 : 4;
+    if (s * s < 2 * ay * ay) return y >= 0 ? 2 : 6;
+    return x > 0 ? (y > 0 ? 1 : 7) : (y > 0 ? 3 : 5);
+}
+
+static int index_of2(double x, double y) {
+    int k = (int)std::lround(std::atan2(y, x) / (M_PI / 4));
+    return (k + 8) % 8;
+}
+
+// Lengths 10^U(-30, 30), angles uniform (bins of 10 decades), then angles within 1e-6 (float) /
+// 1e-14 (double) rad of a boundary (2k + 1) pi/8: how often each snap differs from the exact
+// nearest direction. Forms: 0 atan2f original, 1 trigfree_snap8, 2 atan2 original (double),
+// 3 trigfree_snap8_d, 4 trigfree_snap8 != original, 5 trigfree_snap8_d != double original.
+static void length_study(long n) {
+    std::mt19937_64 rng(20261214);
+    std::uniform_real_distribution<double> angle(-M_PI, M_PI), decades(-30.0, 30.0), unit(-1.0, 1.0);
+    std::uniform_int_distribution<int> boundary(0, 7);
+    for (int near = 0; near < 2; ++near) {
+        long wrong[6][6] = {{0}}, count[6] = {0};
+        long m = near ? n / 10 : n;
+        for (long i = 0; i < m; ++i) {
+            double t = near ? (2 * boundary(rng) + 1) * M_PI / 8 - M_PI : angle(rng);
+            double e = decades(rng);
+            double tf = near ? t + unit(rng) * 1e-6 : t, td = near ? t + unit(rng) * 1e-14 : t;
+            double l = std::pow(10.0, e);
+            int bin = near ? 0 : std::min(5, (int)((e + 30.0) / 10.0));
+            float fx = (float)(std::cos(tf) * l), fy = (float)(std::sin(tf) * l);
+            double dx = std::cos(td) * l, dy = std::sin(td) * l;
+            int ef = exact_index<double>(fx, fy), ed = exact_index<__float128>(dx, dy);
+            float a = atan2f(fy, fx), q = roundf(a / 0.78539816f) * 0.78539816f;
+            int of = index_of2(cosf(q), sinf(q));
+            float sf[2] = {fx, fy};
+            trigfree_snap8(sf);
+            int rf = index_of2(sf[0], sf[1]);
+            double ad = std::atan2(dy, dx), qd = std::round(ad / (M_PI / 4)) * (M_PI / 4);
+            int od = index_of2(std::cos(qd), std::sin(qd));
+            double sd[2] = {dx, dy};
+            trigfree_snap8_d(sd);
+            int rd = index_of2(sd[0], sd[1]);
+            ++count[bin];
+            wrong[bin][0] += of != ef; wrong[bin][1] += rf != ef; wrong[bin][2] += od != ed;
+            wrong[bin][3] += rd != ed; wrong[bin][4] += rf != of; wrong[bin][5] += rd != od;
+        }
+        for (int b = 0; b < (near ? 1 : 6); ++b)
+            std::printf("%s %d %ld %ld %ld %ld %ld %ld %ld\n", near ? "near" : "lengths", b, count[b], wrong[b][0],
+                        wrong[b][1], wrong[b][2], wrong[b][3], wrong[b][4], wrong[b][5]);
+    }
+}
 
 static double seconds(Form f, const V *in, V *out, int n) {
     auto t0 = std::chrono::steady_clock::now();
@@ -155,6 +219,7 @@ static double seconds(Form f, const V *in, V *out, int n) {
 int main(int argc, char **argv) {
     int n = std::atoi(argv[1]);
     int rounds = std::atoi(argv[2]);
+    if (argc > 3) length_study(n);
     std::mt19937_64 rng(20261213);
     std::uniform_real_distribution<double> angle(-M_PI, M_PI), length(0.25, 4.0);
     std::vector<V> unit(n), scaled(n), out(n), ref_out(n);
@@ -247,7 +312,8 @@ def fixed_glsl(workdir: Path) -> str:
     subprocess.run([str(notrig), "check", "--select", "NT402", "--no-cache", "--fix", "--unsafe-fixes", "--exit-zero",
                     "-q", str(path)], check=True, capture_output=True)
     fixed = path.read_text()
-    if "atan" in fixed or "snap8(" not in fixed:
+    code = re.sub(r"//.*", "", fixed)  # the pasted definition's comments may name atan
+    if "atan" in code or "snap8(" not in code:
         raise RuntimeError(f"notrig did not rewrite the GLSL snap:\n{fixed}")
     return fixed
 
@@ -318,12 +384,18 @@ def merge_calls(workdir: Path) -> dict[str, list[str]]:
     return calls
 
 
-def run_config(flags: list[str], n: int, rounds: int, workdir: Path) -> tuple[dict[str, dict], dict[str, list[float]]]:
+LENGTH_FORMS = ("original f32", "snap8 f32", "original f64", "snap8 f64", "snap8 f32 != original", "snap8 f64 != original")
+LENGTH_BINS = ("1e-30..1e-20", "1e-20..1e-10", "1e-10..1", "1..1e10", "1e10..1e20", "1e20..1e30")
+
+
+def run_config(flags: list[str], n: int, rounds: int, workdir: Path,
+               lengths: dict | None = None) -> tuple[dict[str, dict], dict[str, list[float]]]:
     src = workdir / "snap_bench.cpp"
     src.write_text(PROGRAM)
     exe = workdir / ("snap_" + "_".join(f.strip("-") for f in flags))
     subprocess.run([CXX, "-std=c++17", f"-I{REFERENCE}", *flags, str(src), "-o", str(exe)], check=True)
-    out = subprocess.run([str(exe), str(n), str(rounds)], capture_output=True, text=True, check=True).stdout
+    extra = ["lengths"] if lengths is not None else []
+    out = subprocess.run([str(exe), str(n), str(rounds), *extra], capture_output=True, text=True, check=True).stdout
     agreement: dict[str, dict] = {}
     ratios: dict[str, list[float]] = {f: [] for f in FORMS[1:]}
     for line in out.splitlines():
@@ -333,6 +405,9 @@ def run_config(flags: list[str], n: int, rounds: int, workdir: Path) -> tuple[di
             agreement[FORMS[f]] = {"differs_from_original": vs_orig, "differs_from_exact": vs_exact,
                                    "not_unit": not_unit, "wrong_direction_without_normalize": direction,
                                    "right_direction_wrong_length_without_normalize": length}
+        elif parts[0] in ("lengths", "near") and lengths is not None:
+            label = LENGTH_BINS[int(parts[1])] if parts[0] == "lengths" else "near a boundary"
+            lengths[label] = {"vectors": int(parts[2]), **dict(zip(LENGTH_FORMS, (int(p) for p in parts[3:])))}
         elif parts[0] == "speed":
             _, f, a, b = int(parts[1]), int(parts[2]), float(parts[3]), float(parts[4])
             ratios[FORMS[f]].append(a / b)
@@ -358,7 +433,9 @@ def main(argv: list[str] | None = None) -> int:
     rounds = 3 if args.quick else args.rounds
     with tempfile.TemporaryDirectory() as tmp:
         workdir = Path(tmp)
-        results = {name: run_config(flags, n, rounds, workdir) for name, flags in CONFIGS.items()}
+        lengths: dict[str, dict] = {}
+        results = {name: run_config(flags, n, rounds, workdir, lengths if name == "g++ -O2" else None)
+                   for name, flags in CONFIGS.items()}
         calls = merge_calls(workdir)
         glsl = glsl_speed(workdir, rounds, 16 if args.quick else 256)
     agreement = results["g++ -O2"][0]
@@ -372,17 +449,21 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{form:<12} {a['differs_from_original']:>12} {a['differs_from_exact']:>10} "
               f"{100 * a['wrong_direction_without_normalize'] / n:>25.1f}% "
               f"{100 * a['right_direction_wrong_length_without_normalize'] / n:>8.1f}%  {speeds}")
+    print("Against the exact nearest direction (wrong counts):")
+    print(f"{'lengths':<16} {'vectors':>9} " + " ".join(f"{f:>22}" for f in LENGTH_FORMS))
+    for label, row in lengths.items():
+        print(f"{label:<16} {row['vectors']:>9} " + " ".join(f"{row[f]:>22}" for f in LENGTH_FORMS))
     if glsl is not None:
-        speed["llvmpipe"] = {"snap8(normalize(v))": median(glsl)}
-        print(f"GLSL, llvmpipe: original / snap8(normalize(v)) {median(glsl):.2f}x "
+        speed["llvmpipe"] = {"snap8(v)": median(glsl)}
+        print(f"GLSL, llvmpipe: original / snap8(v) {median(glsl):.2f}x "
               f"(rounds {min(glsl):.2f}-{max(glsl):.2f}x)")
     print(f"NT403: g++ -O2 -S calls: {calls}")
     if args.json:
-        write_json(args.json, n, rounds, agreement, speed, calls)
+        write_json(args.json, n, rounds, agreement, speed, calls, lengths)
     return 0
 
 
-def write_json(path: Path, n: int, rounds: int, agreement: dict, speed: dict, calls: dict) -> None:
+def write_json(path: Path, n: int, rounds: int, agreement: dict, speed: dict, calls: dict, lengths: dict) -> None:
     command = "bench/snap.py --json rules/studies/snap.json"
     o2, fast = speed["g++ -O2"], speed["g++ -O2 -ffast-math"]
     wrong = {f: 100 * agreement[f]["wrong_direction_without_normalize"] / n for f in FORMS[1:]}
@@ -400,9 +481,23 @@ def write_json(path: Path, n: int, rounds: int, agreement: dict, speed: dict, ca
         + "; -O2 -ffast-math: " + ", ".join(f"{f} {fast[f]:.2f}x" for f in FORMS[1:])
         + f" (median of {rounds} interleaved rounds).",
     ]
+    spread = {k: v for k, v in lengths.items() if k != "near a boundary"}
+    total = {f: sum(row[f] for row in spread.values()) for f in LENGTH_FORMS}
+    lines_402.append(
+        f"{sum(row['vectors'] for row in spread.values()):.0e} vectors of lengths 1e-30..1e30 (10^U(-30, 30)), against the "
+        "exact nearest direction: " + ", ".join(f"{f} {total[f]}" for f in LENGTH_FORMS[:4])
+        + f"; the reference differs from the atan2 original in {total[LENGTH_FORMS[4]]} (f32) and "
+        f"{total[LENGTH_FORMS[5]]} (f64); per 10 decades, snap8 f32/f64 wrong: "
+        + ", ".join(f"{k} {v['snap8 f32']}/{v['snap8 f64']}" for k, v in spread.items()) + ".")
+    if "near a boundary" in lengths:
+        near = lengths["near a boundary"]
+        lines_402.append(
+            f"{near['vectors']:.0e} vectors within 1e-6 rad (f32) / 1e-14 rad (f64) of a sector boundary, any length: "
+            "wrong " + ", ".join(f"{f} {near[f]}" for f in LENGTH_FORMS[:4])
+            + f"; reference != original {near[LENGTH_FORMS[4]]} (f32), {near[LENGTH_FORMS[5]]} (f64).")
     if "llvmpipe" in speed:
-        lines_402.append(f"GLSL on llvmpipe, original / snap8(normalize(v)) as notrig writes it: "
-                         f"{speed['llvmpipe']['snap8(normalize(v))']:.2f}x (median of {rounds} interleaved rounds).")
+        lines_402.append(f"GLSL on llvmpipe, original / snap8(v) as notrig writes it: "
+                         f"{speed['llvmpipe']['snap8(v)']:.2f}x (median of {rounds} interleaved rounds).")
     merged = calls.get("pair_f") == ["sincosf"] and calls.get("pair_d") == ["sincos"]
     lines_403 = [
         f"g++ -O2 -S ({compiler_version()}): sinf(x) and cosf(x) compile to {calls.get('pair_f')}, "
@@ -412,7 +507,8 @@ def write_json(path: Path, n: int, rounds: int, agreement: dict, speed: dict, ca
     ]
     study = [
         {"rule": "NT402", "title": "Snapping to 8 directions without an angle", "command": command,
-         "lines": lines_402, "data": {"vectors": n, "rounds": rounds, "agreement": agreement, "speed": speed}},
+         "lines": lines_402, "data": {"vectors": n, "rounds": rounds, "agreement": agreement, "speed": speed,
+                                      "lengths": lengths}},
         {"rule": "NT403", "title": "g++ already merges sin/cos pairs", "command": command,
          "lines": lines_403, "data": {"calls": calls, "merged": merged}},
     ]
