@@ -124,9 +124,12 @@ class AngleSnap(Rule):
     direction (atan2's rounding and the comparison's differ there; a tie of the angle goes away
     from 0 under `round`, a computed tie goes to the axis in snap8 and to the x axis in snap4).
     No float vector lies exactly on a boundary of 8 (tan(π/8) is irrational), so these are the
-    vectors within about an ulp of one. v = 0 gives (1, 0) in both, as `atan2(0, 0) = 0` does
-    (but `atan2(0, -0)` = π gave (-1, 0): signed zeros count as positive). Any length snaps
-    as the original does; nothing is normalized. Components assigned one by one in C++ get a
+    vectors within about an ulp of one (measured: of 10^6 vectors within 1e-6 rad of a
+    boundary, the fix is wrong for 1.0% in float, the atan2 original for 2.2%). v = 0 gives
+    (1, 0) in both, as `atan2(0, 0) = 0` does; C and C++ snap8 copy the signs with `copysign`,
+    so signed zeros go where atan2's do (`(-0, 0)` gives (-1, 0)), while snap4 and the shader
+    versions count them as positive. Any length snaps as the original does; nothing is
+    normalized. Components assigned one by one in C++ get a
     suggestion only: the vector type is not known; so is Metal, for which the reference library
     has no version. Fixes that would delete a comment inside the replaced expression are
     suggestions too.
