@@ -154,13 +154,17 @@ def test_readme_documents_every_check_option() -> None:
 
 def test_readme_documents_every_configuration_key() -> None:
     text = section(readme(), "Configuration")
-    missing = [key for key in config._KEYS if f"`{key}`" not in text]
+    from notrig.linter.runner import known_rule_options
+
+    missing = [key for key in (*config._KEYS, *known_rule_options()) if f"`{key}`" not in text]
     assert not missing, f"README's Configuration lacks: {', '.join(missing)}"
     missing = [name for name in config.DEFAULT_EXCLUDE if f"`{name}`" not in text]
     assert not missing, f"README's default excludes lack: {', '.join(missing)}"
 
 
 def test_readme_toml_examples_load(tmp_path: Path) -> None:
+    from notrig.linter.runner import known_rule_options
+
     blocks = fenced_blocks(section(readme(), "Configuration"), "toml")
     assert blocks, "README's Configuration has no TOML example"
     codes = [rule.code for rule in RULES]
@@ -170,7 +174,7 @@ def test_readme_toml_examples_load(tmp_path: Path) -> None:
         name = "pyproject.toml" if "[tool.notrig" in block else "notrig.toml"
         path = folder / name
         path.write_text(block, encoding="utf-8")
-        settings = config.load_settings(path, codes)
+        settings = config.load_settings(path, codes, known_rule_options())
         assert settings != config.Settings(root=folder, source=path), f"example {i + 1} sets nothing"
 
 

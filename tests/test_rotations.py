@@ -35,7 +35,9 @@ def findings(source: str, language: str = "cpp", options: dict | None = None) ->
     lang = LANGUAGES[language]
     src = source.encode()
     ctx = FileContext(lang, src, lang.parser().parse(src), options)
-    return sorted((f for rule in RULES if rule.code.startswith("NT") for f in rule.check(ctx)), key=lambda f: f.start)
+    # The rules a plain `notrig check` runs (NT403 is off by default).
+    return sorted((f for rule in RULES if rule.code.startswith("NT") and rule.default_enabled for f in rule.check(ctx)),
+                  key=lambda f: f.start)
 
 
 def codes(source: str, language: str = "cpp", options: dict | None = None) -> list[str]:
