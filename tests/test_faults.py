@@ -240,10 +240,16 @@ def test_disk_really_full(tmp_path: Path) -> None:
 
 
 def fixture_copies(root: Path, copies: int) -> dict[Path, tuple[bytes, bytes]]:
-    """Copies of every fixture source, each with (its text, its expected fixed text)."""
+    """Copies of every fixture source fixed with the default rules (not those about a rule that
+    is off by default: nt403.*), each with (its text, its expected fixed text)."""
+    from notrig.rules import RULES
+
+    off = tuple(r.code.lower() for r in RULES if not r.default_enabled)
     expect: dict[Path, tuple[bytes, bytes]] = {}
     for fixed in sorted(FIXTURES.rglob("*.fixed")):
         source = fixed.with_suffix("")
+        if source.name.lower().startswith(off):
+            continue
         for i in range(copies):
             dest = root / f"copy{i}" / source.relative_to(FIXTURES)
             dest.parent.mkdir(parents=True, exist_ok=True)
@@ -257,7 +263,7 @@ def fixture_copies(root: Path, copies: int) -> dict[Path, tuple[bytes, bytes]]:
 
 def test_two_runs_fixing_one_tree_at_once_never_corrupt_a_file(tmp_path: Path) -> None:
     rounds = 20 if LONG else 3
-    command = [*notrig_command(), "check", "--select", "NT", "--no-cache", "--fix", "--unsafe-fixes",
+    command = [*notrig_command(), "check", "--no-cache", "--fix", "--unsafe-fixes",
                "--exit-zero", "-q", "--output-format", "concise"]
     outcomes: set[tuple[int, int]] = set()
     for r in range(rounds):
