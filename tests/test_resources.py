@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import os
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -73,9 +74,15 @@ def test_memory_stays_within_a_multiple_of_the_input(tmp_path: Path) -> None:
         for i in range(20_000):
             fh.write(unit.format(i=i, smell=SMELL if i % 20 == 0 else "r"))
     size_mib = path.stat().st_size / 2**20
-    proc = subprocess.Popen([*notrig_command(), "check", "--fix", "--no-cache", "-q", "--exit-zero", str(path)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    _, status, usage = os.wait4(proc.pid, 0)
-    assert os.waitstatus_to_exitcode(status) == 0
-    peak_mib = usage.ru_maxrss / 1024
+    # A forked child's peak RSS starts at its parent's (Linux keeps the pre-exec high-water mark
+    # in ru_maxrss), and pytest's own process grows past this bound over the suite: start notrig
+    # from a small launcher and read the peak of the launcher's child.
+    launcher = ("import resource, subprocess, sys; "
+                "code = subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL).returncode; "
+                "print(code, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)")
+    out = subprocess.run([sys.executable, "-c", launcher, *notrig_command(), "check", "--fix", "--no-cache", "-q",
+                          "--exit-zero", str(path)], capture_output=True, text=True, timeout=300, check=True).stdout
+    code, peak_kib = out.split()
+    assert code == "0"
+    peak_mib = int(peak_kib) / 1024
     assert peak_mib < 150 + 80 * size_mib, f"peak {peak_mib:.0f} MiB for a {size_mib:.1f} MiB file"
