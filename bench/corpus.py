@@ -1,0 +1,401 @@
+"""notrig on a real tree built from Debian's installed headers, side by side with its floors and ast-grep.
+
+The tree: the headers that dpkg says these packages installed under /usr/include, copied (regular
+files only, no symlinks) into a cache folder, one subfolder per package:
+
+    libogre-1.12-dev, libirrlicht-dev, libopenscenegraph-dev (osg*, OpenThreads), libbullet-dev,
+    libglm-dev, libeigen3-dev, and libboost1.74-dev for scale (--no-boost leaves it out)
+
+A package that is not installed is reported and skipped; nothing is installed. linux-source-6.1
+(the issue's large C tree) is reported the same way.
+
+Modes, each run as a command from a small launcher process (so that ru_maxrss is the command's
+own peak, not a forked parent's high-water mark), interleaved round by round, medians shown:
+
+    read                  read every file's bytes, one process
+    parse x2              tree-sitter parse of every file, 2 processes
+    floor x2              prefilter+parse+query: byte prefilter on the trig names (notrig's own,
+                          for its default rules), parse only the files it passes, one
+                          `(call_expression)` query over each tree, 2 processes
+    notrig NT101          notrig check --no-cache --exit-zero -q --jobs 2 --select NT101 TREE
+    notrig every rule     notrig check --no-cache --exit-zero -q --jobs 2 TREE
+    notrig cached         the same with a warm --cache-dir (filled once before the rounds)
+    ast-grep NT1          ast-grep scan -j 2 with bench/astgrep (NT101-NT104, callee name first)
+
+Figures: wall seconds, CPU seconds (user+sys of the command and its children), peak RSS (MiB,
+the largest single process), and ratios against the floor and against ast-grep. Also: how many
+files the prefilter passes, the matches ast-grep and notrig's NT1 find (one untimed run each),
+and the start-up of `notrig check` on one small file (median of 10).
+
+    .venv/bin/python bench/corpus.py [--tree DIR] [--rounds 5] [--jobs 2] [--no-boost] [--json PATH]
+    .venv/bin/python bench/corpus.py --quick     # glm only, 1 round: a smoke run
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import multiprocessing
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from collections import Counter
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from throughput import chunks, notrig_command, parse_files, read_all  # noqa: E402
+
+from notrig.linter.languages import language_for_path  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+ASTGREP_CONFIG = HERE / "astgrep" / "sgconfig.yml"
+INCLUDE = "/usr/include/"
+DEFAULT_TREE = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "notrig-bench"
+PACKAGES = ("libogre-1.12-dev", "libirrlicht-dev", "libopenscenegraph-dev", "libbullet-dev", "libglm-dev",
+            "libeigen3-dev", "libboost1.74-dev")
+BOOST = "libboost1.74-dev"
+ABSENT_ON_PURPOSE = ("linux-source-6.1",)  # in the issue; not a header package, only reported
+QUICK_PACKAGES = ("libglm-dev",)
+SHADER_GLOBS = ("*.glsl", "*.frag", "*.vert", "*.comp", "*.geom", "*.hlsl", "*.hlsli", "*.fx")
+MIB = 2**20
+MB = 1_000_000
+
+# The launcher: runs argv[1:] with stdout and stderr dropped and prints one JSON line of what it
+# cost. It is a fresh small interpreter, so its child's ru_maxrss starts near nothing.
+LAUNCHER = """\
+import json, resource, subprocess, sys, time
+start = time.perf_counter()
+code = subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE).returncode
+wall = time.perf_counter() - start
+usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+print(json.dumps({"code": code, "wall": wall, "cpu": usage.ru_utime + usage.ru_stime, "peak_kib": usage.ru_maxrss}))
+"""
+
+
+# ---------------------------------------------------------------------------------- the tree
+
+
+@dataclass
+class PackageTree:
+    name: str
+    installed: bool
+    files: int = 0  # regular files copied
+    bytes: int = 0
+    known_files: int = 0  # files whose extension notrig (and our ast-grep config) reads
+    known_bytes: int = 0
+
+
+def installed(package: str) -> bool:
+    proc = subprocess.run(["dpkg-query", "-W", "-f=${Status}", package], capture_output=True, text=True)
+    return proc.returncode == 0 and "install ok installed" in proc.stdout
+
+
+def package_headers(package: str) -> list[str]:
+    """The regular files (not symlinks, not folders) dpkg lists for `package` under /usr/include."""
+    listing = subprocess.run(["dpkg", "-L", package], capture_output=True, text=True, check=True).stdout
+    return sorted(p for p in listing.splitlines()
+                  if p.startswith(INCLUDE) and os.path.isfile(p) and not os.path.islink(p))
+
+
+def copy_package(package: str, tree: Path) -> PackageTree:
+    """Copies the package's headers to tree/package/<path under /usr/include>; reuses a complete
+    earlier copy (same file list, same sizes) instead of copying again."""
+    info = PackageTree(package, installed(package))
+    if not info.installed:
+        return info
+    dest_root = tree / package
+    for source in package_headers(package):
+        dest = dest_root / source[len(INCLUDE):]
+        size = os.path.getsize(source)
+        if not (dest.is_file() and dest.stat().st_size == size):
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(source, dest)
+        info.files += 1
+        info.bytes += size
+        if language_for_path(dest) is not None:
+            info.known_files += 1
+            info.known_bytes += size
+    return info
+
+
+def build_tree(tree: Path, packages: tuple[str, ...]) -> tuple[list[PackageTree], list[str]]:
+    """The per-package counts and the list of files the modes read (known extensions only)."""
+    tree.mkdir(parents=True, exist_ok=True)
+    infos = [copy_package(name, tree) for name in packages]
+    # A package copied by an earlier run with other options must not leak into this one's tree.
+    wanted = {info.name for info in infos if info.installed}
+    for stale in tree.iterdir():
+        if stale.is_dir() and stale.name not in wanted:
+            shutil.rmtree(stale)
+    files = sorted(str(p) for name in wanted for p in (tree / name).rglob("*")
+                   if p.is_file() and language_for_path(p) is not None)
+    return infos, files
+
+
+def shader_corpus() -> dict[str, list[str]]:
+    """Installed GLSL/HLSL files under /usr/share, by owning package (dpkg -S), "" for unowned."""
+    found: dict[str, list[str]] = {}
+    for path in sorted(str(p) for g in SHADER_GLOBS for p in Path("/usr/share").rglob(g) if p.is_file()):
+        proc = subprocess.run(["dpkg", "-S", path], capture_output=True, text=True)
+        owner = proc.stdout.split(":", 1)[0] if proc.returncode == 0 else ""
+        found.setdefault(owner, []).append(path)
+    return found
+
+
+# ---------------------------------------------------------------------------------- worker modes
+# Run as `python bench/corpus.py --worker MODE LISTFILE JOBS` under the launcher.
+
+
+def _needles() -> tuple[bytes, ...]:
+    from notrig.linter.runner import prefilter
+    from notrig.rules import RULES
+
+    return prefilter(frozenset(rule.code for rule in RULES if rule.default_enabled))
+
+
+def floor_files(files: list[str]) -> int:
+    """Prefilter, parse what passes, one call_expression query per tree; returns the calls seen."""
+    from tree_sitter import Query, QueryCursor
+
+    from notrig.linter.runner import _wanted
+
+    needles = _needles()
+    queries: dict[str, Query] = {}
+    calls = 0
+    for path in files:
+        with open(path, "rb") as handle:
+            data = handle.read()
+        if not _wanted(data, needles):
+            continue
+        language = language_for_path(path)
+        assert language is not None
+        query = queries.get(language.name)
+        if query is None:
+            query = queries[language.name] = Query(language.ts_language(), "(call_expression) @call")
+        tree = language.parser().parse(data)
+        calls += len(QueryCursor(query).captures(tree.root_node).get("call", ()))
+    return calls
+
+
+def prefilter_count(files: list[str]) -> int:
+    from notrig.linter.runner import _wanted
+
+    needles = _needles()
+    return sum(_wanted(Path(path).read_bytes(), needles) for path in files)
+
+
+def worker(mode: str, list_file: str, jobs: int) -> int:
+    files = tuple(Path(list_file).read_text().splitlines())
+    if mode == "read":
+        read_all(files)
+        return 0
+    action = {"parse": parse_files, "floor": floor_files}[mode]
+    with multiprocessing.get_context("fork").Pool(jobs) as pool:
+        sum(pool.imap_unordered(action, chunks(files, jobs)))
+    return 0
+
+
+# ---------------------------------------------------------------------------------- timing
+
+
+@dataclass
+class Mode:
+    name: str
+    command: list[str]
+    wall: list[float] = field(default_factory=list)
+    cpu: list[float] = field(default_factory=list)
+    peak_mib: list[float] = field(default_factory=list)
+    problem: str = ""
+
+    def median(self, what: str) -> float:
+        values = getattr(self, what)
+        return statistics.median(values) if values and not self.problem else math.nan
+
+
+def launch(command: list[str]) -> dict[str, float]:
+    out = subprocess.run([sys.executable, "-c", LAUNCHER, *command], capture_output=True, text=True, check=True)
+    return json.loads(out.stdout)
+
+
+def timed(mode: Mode) -> None:
+    if mode.problem:
+        return
+    figures = launch(mode.command)
+    if figures["code"] != 0:
+        mode.problem = f"exit {figures['code']}"
+        return
+    mode.wall.append(figures["wall"])
+    mode.cpu.append(figures["cpu"])
+    mode.peak_mib.append(figures["peak_kib"] / 1024)
+
+
+def astgrep_command() -> list[str] | None:
+    beside = Path(sys.executable).parent / "ast-grep"
+    if beside.is_file():
+        return [str(beside)]
+    found = shutil.which("ast-grep")
+    return [found] if found else None
+
+
+def build_modes(tree: Path, list_file: str, jobs: int, cache_dir: str) -> list[Mode]:
+    me = [sys.executable, str(Path(__file__).resolve()), "--worker"]
+    notrig = notrig_command()
+    check = [*(notrig or ["notrig"]), "check", "--exit-zero", "-q", "--jobs", str(jobs)]
+    sg = astgrep_command()
+    modes = [
+        Mode("read", [*me, "read", list_file, "1"]),
+        Mode(f"parse x{jobs}", [*me, "parse", list_file, str(jobs)]),
+        Mode(f"floor x{jobs}", [*me, "floor", list_file, str(jobs)]),
+        Mode("notrig NT101", [*check, "--no-cache", "--select", "NT101", str(tree)]),
+        Mode("notrig every rule", [*check, "--no-cache", str(tree)]),
+        Mode("notrig cached", [*check, "--cache-dir", cache_dir, str(tree)]),
+        Mode("ast-grep NT1", [*(sg or ["ast-grep"]), "scan", "-c", str(ASTGREP_CONFIG), "-j", str(jobs),
+                              str(tree)]),
+    ]
+    for mode in modes:
+        if mode.name.startswith("notrig") and notrig is None:
+            mode.problem = "notrig not installed"
+        if mode.name.startswith("ast-grep") and sg is None:
+            mode.problem = "ast-grep not installed (pip install '.[bench]')"
+    return modes
+
+
+def startup(jobs: int, times: int = 10) -> float:
+    """Median wall seconds of `notrig check` on one small file, from the launcher."""
+    notrig = notrig_command()
+    if notrig is None:
+        return math.nan
+    with tempfile.TemporaryDirectory(prefix="notrig-startup-") as tmp:
+        path = Path(tmp) / "small.c"
+        path.write_text("#include <math.h>\nfloat f(float x) { return cosf(acosf(x)); }\n")
+        return statistics.median(
+            launch([*notrig, "check", "--no-cache", "--exit-zero", "-q", "--jobs", str(jobs), str(path)])["wall"]
+            for _ in range(times))
+
+
+# ---------------------------------------------------------------------------------- counts
+
+
+def notrig_findings(tree: Path, jobs: int) -> Counter[str]:
+    notrig = notrig_command()
+    if notrig is None:
+        return Counter()
+    out = subprocess.run([*notrig, "check", "--no-cache", "--exit-zero", "--output-format", "json-lines",
+                          "--jobs", str(jobs), str(tree)], capture_output=True, text=True).stdout
+    return Counter(json.loads(line)["code"] for line in out.splitlines() if line.strip())
+
+
+def astgrep_matches(tree: Path, jobs: int) -> Counter[str]:
+    sg = astgrep_command()
+    if sg is None:
+        return Counter()
+    out = subprocess.run([*sg, "scan", "-c", str(ASTGREP_CONFIG), "-j", str(jobs), "--json=stream", str(tree)],
+                         capture_output=True, text=True).stdout
+    return Counter(json.loads(line)["ruleId"] for line in out.splitlines() if line.strip())
+
+
+# ---------------------------------------------------------------------------------- report
+
+
+def ratio(a: float, b: float) -> float:
+    return a / b if b and not math.isnan(b) else math.nan
+
+
+def report(infos: list[PackageTree], files: list[str], passed: int, modes: list[Mode], start_s: float,
+           found: Counter[str], matched: Counter[str], shaders: dict[str, list[str]], args: argparse.Namespace
+           ) -> dict[str, object]:
+    print(f"tree: {args.tree}")
+    for info in infos:
+        if info.installed:
+            print(f"  {info.name:24} {info.files:6} files {info.bytes / MB:7.1f} MB   "
+                  f"({info.known_files} files, {info.known_bytes / MB:.1f} MB with an extension notrig reads)")
+        else:
+            print(f"  {info.name:24} not installed: skipped")
+    for name in ABSENT_ON_PURPOSE:
+        print(f"  {name:24} {'installed, not used' if installed(name) else 'not installed: skipped'}")
+    total = sum(os.path.getsize(p) for p in files)
+    print(f"  measured: {len(files)} files, {total / MB:.1f} MB")
+    print(f"  prefilter (notrig's default rules' trig names) passes {passed} files ({ratio(passed, len(files)):.1%})")
+    shader_files = sum(map(len, shaders.values()))
+    print(f"shader files under /usr/share ({', '.join(SHADER_GLOBS)}): {shader_files}"
+          + "".join(f"\n  {owner or '(no package)'}: {len(paths)}" for owner, paths in sorted(shaders.items())))
+    print(f"cpus: {os.cpu_count()}, jobs: {args.jobs}, rounds: {args.rounds} (medians)")
+    print()
+    floor = next(m for m in modes if m.name.startswith("floor"))
+    sg = next(m for m in modes if m.name.startswith("ast-grep"))
+    print(f"{'mode':18} {'wall s':>8} {'cpu s':>8} {'peak MiB':>9} {'x floor':>8} {'x ast-grep':>10}")
+    rows = {}
+    for mode in modes:
+        wall, cpu, peak = mode.median("wall"), mode.median("cpu"), mode.median("peak_mib")
+        x_floor, x_sg = ratio(wall, floor.median("wall")), ratio(wall, sg.median("wall"))
+        rows[mode.name] = {"wall_s": wall, "cpu_s": cpu, "peak_mib": peak, "x_floor": x_floor, "x_astgrep": x_sg,
+                           "walls": mode.wall, "problem": mode.problem, "command": mode.command}
+        if mode.problem:
+            print(f"{mode.name:18} {mode.problem}")
+            continue
+        print(f"{mode.name:18} {wall:8.3f} {cpu:8.3f} {peak:9.0f} {x_floor:8.2f} {x_sg:10.2f}")
+    read = next(m for m in modes if m.name == "read").median("wall")
+    cached = next(m for m in modes if m.name == "notrig cached").median("wall")
+    print(f"notrig cached / read: {ratio(cached, read):.2f}")
+    print(f"start-up, `notrig check` on one small file: {start_s * 1000:.0f} ms (median of 10)")
+    nt1 = {code: n for code, n in sorted(found.items()) if code.startswith("NT1")}
+    print(f"matches: ast-grep {sum(matched.values())} {dict(sorted(matched.items()))}; "
+          f"notrig NT1 {sum(nt1.values())} {nt1}; notrig every rule {sum(found.values())} {dict(sorted(found.items()))}")
+    return {"tree": str(args.tree), "packages": [asdict(i) for i in infos], "files": len(files), "bytes": total,
+            "prefilter_passes": passed, "jobs": args.jobs, "rounds": args.rounds, "cpus": os.cpu_count(),
+            "modes": rows, "cached_over_read": ratio(cached, read), "startup_s": start_s,
+            "astgrep_matches": dict(matched), "notrig_findings": dict(found),
+            "shader_files": {owner: len(paths) for owner, paths in shaders.items()}}
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["--worker"]:
+        return worker(argv[1], argv[2], int(argv[3]))
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--tree", type=Path, default=DEFAULT_TREE, help=f"where the copy lives ({DEFAULT_TREE})")
+    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--no-boost", action="store_true", help=f"leave {BOOST} out")
+    parser.add_argument("--quick", action="store_true", help="glm only, 1 round")
+    parser.add_argument("--json", type=Path, metavar="PATH", help="also write the figures here")
+    args = parser.parse_args(argv)
+    if args.rounds < 1 or args.jobs < 1:
+        parser.error("--rounds and --jobs must be at least 1")
+    packages = QUICK_PACKAGES if args.quick else tuple(p for p in PACKAGES if not (args.no_boost and p == BOOST))
+    if args.quick:
+        args.rounds = 1
+    infos, files = build_tree(args.tree, packages)
+    if not files:
+        parser.error("none of the packages is installed: the tree is empty")
+    for path in files:  # warm the page cache, untimed
+        read_all((path,))
+    passed = prefilter_count(files)
+    with tempfile.TemporaryDirectory(prefix="notrig-corpus-") as tmp:
+        list_file = os.path.join(tmp, "files.txt")
+        Path(list_file).write_text("\n".join(files) + "\n")
+        modes = build_modes(args.tree, list_file, args.jobs, os.path.join(tmp, "cache"))
+        cached = next(m for m in modes if m.name == "notrig cached")
+        if not cached.problem:
+            launch(cached.command)  # fill the cache once; every timed round is then a warm run
+        for number in range(1, args.rounds + 1):
+            print(f"round {number}/{args.rounds}", file=sys.stderr, flush=True)
+            for mode in modes:
+                timed(mode)
+        start_s = startup(args.jobs)
+        found, matched = notrig_findings(args.tree, args.jobs), astgrep_matches(args.tree, args.jobs)
+    figures = report(infos, files, passed, modes, start_s, found, matched, shader_corpus(), args)
+    if args.json:
+        args.json.write_text(json.dumps(figures, indent=2, default=str) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
