@@ -3,8 +3,12 @@
 The tree: the headers that dpkg says these packages installed under /usr/include, copied (regular
 files only, no symlinks) into a cache folder, one subfolder per package:
 
-    libogre-1.12-dev, libirrlicht-dev, libopenscenegraph-dev (osg*, OpenThreads), libbullet-dev,
-    libglm-dev, libeigen3-dev, and libboost1.74-dev for scale (--no-boost leaves it out)
+    libogre-1.12-dev, libirrlicht-dev, libopenscenegraph-dev (osg*) and libopenthreads-dev,
+    libbullet-dev, libglm-dev, libeigen3-dev, and libboost1.74-dev for scale (--no-boost leaves it out)
+
+A header without an extension (all of OpenSceneGraph's and OpenThreads' `osg/Quat`, Eigen's
+`Eigen/Core`) is copied with `.h` appended: neither notrig nor ast-grep reads an extensionless
+file, and without this the 3.8 MB of OpenSceneGraph would be in the tree but in no figure.
 
 A package that is not installed is reported and skipped; nothing is installed. linux-source-6.1
 (the issue's large C tree) is reported the same way.
@@ -43,23 +47,21 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import time
 from collections import Counter
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from throughput import chunks, notrig_command, parse_files, read_all  # noqa: E402
-
-from notrig.linter.languages import language_for_path  # noqa: E402
+from notrig.linter.languages import language_for_path
+from throughput import chunks, notrig_command, parse_files, read_all
 
 HERE = Path(__file__).resolve().parent
 ASTGREP_CONFIG = HERE / "astgrep" / "sgconfig.yml"
 INCLUDE = "/usr/include/"
 DEFAULT_TREE = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "notrig-bench"
-PACKAGES = ("libogre-1.12-dev", "libirrlicht-dev", "libopenscenegraph-dev", "libbullet-dev", "libglm-dev",
-            "libeigen3-dev", "libboost1.74-dev")
+PACKAGES = ("libogre-1.12-dev", "libirrlicht-dev", "libopenscenegraph-dev", "libopenthreads-dev", "libbullet-dev",
+            "libglm-dev", "libeigen3-dev", "libboost1.74-dev")
 BOOST = "libboost1.74-dev"
 ABSENT_ON_PURPOSE = ("linux-source-6.1",)  # in the issue; not a header package, only reported
 QUICK_PACKAGES = ("libglm-dev",)
@@ -90,10 +92,11 @@ class PackageTree:
     bytes: int = 0
     known_files: int = 0  # files whose extension notrig (and our ast-grep config) reads
     known_bytes: int = 0
+    renamed: int = 0  # extensionless headers copied as NAME.h
 
 
 def installed(package: str) -> bool:
-    proc = subprocess.run(["dpkg-query", "-W", "-f=${Status}", package], capture_output=True, text=True)
+    proc = subprocess.run(["dpkg-query", "-W", "-f=${Status}", package], capture_output=True, text=True, check=False)
     return proc.returncode == 0 and "install ok installed" in proc.stdout
 
 
@@ -113,6 +116,9 @@ def copy_package(package: str, tree: Path) -> PackageTree:
     dest_root = tree / package
     for source in package_headers(package):
         dest = dest_root / source[len(INCLUDE):]
+        if not dest.suffix:
+            dest = dest.with_name(dest.name + ".h")
+            info.renamed += 1
         size = os.path.getsize(source)
         if not (dest.is_file() and dest.stat().st_size == size):
             dest.parent.mkdir(parents=True, exist_ok=True)
@@ -143,7 +149,7 @@ def shader_corpus() -> dict[str, list[str]]:
     """Installed GLSL/HLSL files under /usr/share, by owning package (dpkg -S), "" for unowned."""
     found: dict[str, list[str]] = {}
     for path in sorted(str(p) for g in SHADER_GLOBS for p in Path("/usr/share").rglob(g) if p.is_file()):
-        proc = subprocess.run(["dpkg", "-S", path], capture_output=True, text=True)
+        proc = subprocess.run(["dpkg", "-S", path], capture_output=True, text=True, check=False)
         owner = proc.stdout.split(":", 1)[0] if proc.returncode == 0 else ""
         found.setdefault(owner, []).append(path)
     return found
@@ -162,9 +168,8 @@ def _needles() -> tuple[bytes, ...]:
 
 def floor_files(files: list[str]) -> int:
     """Prefilter, parse what passes, one call_expression query per tree; returns the calls seen."""
-    from tree_sitter import Query, QueryCursor
-
     from notrig.linter.runner import _wanted
+    from tree_sitter import Query, QueryCursor
 
     needles = _needles()
     queries: dict[str, Query] = {}
@@ -184,10 +189,11 @@ def floor_files(files: list[str]) -> int:
     return calls
 
 
-def prefilter_count(files: list[str]) -> int:
-    from notrig.linter.runner import _wanted
+def prefilter_count(files: list[str], codes: frozenset[str] | None = None) -> int:
+    """Files the byte prefilter passes: for `codes`, or for the default rules (the floor's)."""
+    from notrig.linter.runner import _wanted, prefilter
 
-    needles = _needles()
+    needles = _needles() if codes is None else prefilter(codes)
     return sum(_wanted(Path(path).read_bytes(), needles) for path in files)
 
 
@@ -288,7 +294,7 @@ def notrig_findings(tree: Path, jobs: int) -> Counter[str]:
     if notrig is None:
         return Counter()
     out = subprocess.run([*notrig, "check", "--no-cache", "--exit-zero", "--output-format", "json-lines",
-                          "--jobs", str(jobs), str(tree)], capture_output=True, text=True).stdout
+                          "--jobs", str(jobs), str(tree)], capture_output=True, text=True, check=False).stdout
     return Counter(json.loads(line)["code"] for line in out.splitlines() if line.strip())
 
 
@@ -297,7 +303,7 @@ def astgrep_matches(tree: Path, jobs: int) -> Counter[str]:
     if sg is None:
         return Counter()
     out = subprocess.run([*sg, "scan", "-c", str(ASTGREP_CONFIG), "-j", str(jobs), "--json=stream", str(tree)],
-                         capture_output=True, text=True).stdout
+                         capture_output=True, text=True, check=False).stdout
     return Counter(json.loads(line)["ruleId"] for line in out.splitlines() if line.strip())
 
 
@@ -308,21 +314,23 @@ def ratio(a: float, b: float) -> float:
     return a / b if b and not math.isnan(b) else math.nan
 
 
-def report(infos: list[PackageTree], files: list[str], passed: int, modes: list[Mode], start_s: float,
+def report(infos: list[PackageTree], files: list[str], passed: int, passed_nt101: int, modes: list[Mode], start_s: float,
            found: Counter[str], matched: Counter[str], shaders: dict[str, list[str]], args: argparse.Namespace
            ) -> dict[str, object]:
     print(f"tree: {args.tree}")
     for info in infos:
         if info.installed:
             print(f"  {info.name:24} {info.files:6} files {info.bytes / MB:7.1f} MB   "
-                  f"({info.known_files} files, {info.known_bytes / MB:.1f} MB with an extension notrig reads)")
+                  f"({info.known_files} files, {info.known_bytes / MB:.1f} MB with an extension notrig reads, "
+                  f"{info.renamed} of them given `.h`)")
         else:
             print(f"  {info.name:24} not installed: skipped")
     for name in ABSENT_ON_PURPOSE:
         print(f"  {name:24} {'installed, not used' if installed(name) else 'not installed: skipped'}")
     total = sum(os.path.getsize(p) for p in files)
     print(f"  measured: {len(files)} files, {total / MB:.1f} MB")
-    print(f"  prefilter (notrig's default rules' trig names) passes {passed} files ({ratio(passed, len(files)):.1%})")
+    print(f"  prefilter (notrig's default rules' trig names) passes {passed} files ({ratio(passed, len(files)):.1%}); "
+          f"NT101's alone (inverse names) {passed_nt101} ({ratio(passed_nt101, len(files)):.1%})")
     shader_files = sum(map(len, shaders.values()))
     print(f"shader files under /usr/share ({', '.join(SHADER_GLOBS)}): {shader_files}"
           + "".join(f"\n  {owner or '(no package)'}: {len(paths)}" for owner, paths in sorted(shaders.items())))
@@ -349,7 +357,7 @@ def report(infos: list[PackageTree], files: list[str], passed: int, modes: list[
     print(f"matches: ast-grep {sum(matched.values())} {dict(sorted(matched.items()))}; "
           f"notrig NT1 {sum(nt1.values())} {nt1}; notrig every rule {sum(found.values())} {dict(sorted(found.items()))}")
     return {"tree": str(args.tree), "packages": [asdict(i) for i in infos], "files": len(files), "bytes": total,
-            "prefilter_passes": passed, "jobs": args.jobs, "rounds": args.rounds, "cpus": os.cpu_count(),
+            "prefilter_passes": passed, "prefilter_passes_nt101": passed_nt101, "jobs": args.jobs, "rounds": args.rounds, "cpus": os.cpu_count(),
             "modes": rows, "cached_over_read": ratio(cached, read), "startup_s": start_s,
             "astgrep_matches": dict(matched), "notrig_findings": dict(found),
             "shader_files": {owner: len(paths) for owner, paths in shaders.items()}}
@@ -378,6 +386,7 @@ def main(argv: list[str] | None = None) -> int:
     for path in files:  # warm the page cache, untimed
         read_all((path,))
     passed = prefilter_count(files)
+    passed_nt101 = prefilter_count(files, frozenset({"NT101"}))
     with tempfile.TemporaryDirectory(prefix="notrig-corpus-") as tmp:
         list_file = os.path.join(tmp, "files.txt")
         Path(list_file).write_text("\n".join(files) + "\n")
@@ -391,7 +400,7 @@ def main(argv: list[str] | None = None) -> int:
                 timed(mode)
         start_s = startup(args.jobs)
         found, matched = notrig_findings(args.tree, args.jobs), astgrep_matches(args.tree, args.jobs)
-    figures = report(infos, files, passed, modes, start_s, found, matched, shader_corpus(), args)
+    figures = report(infos, files, passed, passed_nt101, modes, start_s, found, matched, shader_corpus(), args)
     if args.json:
         args.json.write_text(json.dumps(figures, indent=2, default=str) + "\n")
     return 0

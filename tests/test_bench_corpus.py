@@ -11,8 +11,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 from tools import REPO, missing
 
 BENCH = REPO / "bench" / "corpus.py"
@@ -33,7 +31,7 @@ def test_quick_run_prints_finite_ratios(tmp_path: Path) -> None:
         missing("libglm-dev is not installed (scripts/install-deps installs it)")
     out = tmp_path / "figures.json"
     proc = subprocess.run([sys.executable, str(BENCH), "--quick", "--tree", str(tmp_path / "tree"), "--json", str(out)],
-                          capture_output=True, text=True, timeout=600)
+                          capture_output=True, text=True, timeout=600, check=False)
     assert proc.returncode == 0, proc.stderr
     figures = json.loads(out.read_text())
     assert figures["files"] > 100 and 0 < figures["prefilter_passes"] < figures["files"]
@@ -59,6 +57,7 @@ float d(float y, float x) { return std::cos(std::atan2(y, x)); }
 float e(float x) { return std::sin(2.0f * std::asin(x)); }
 float f(float c) { return std::cos(std::acos(c) / 2.0f); }
 float ok(float x) { return std::cos(x) + std::acos(x); }
+float ok3(float c) { return std::cos(std::acos(c) / 3.0f); }
 """
 
 

@@ -38,6 +38,7 @@ rule:
             regex: '^((std|glm)::)?atan2[fl]?$'
 ---
 # NT104: a half or double angle of an inverse: sin(2 * acos(x)), cos(acos(c) / 2), ...
+# The factor is a literal 2 or 0.5 beside the inner call (`acos(c) / 3` is no half angle).
 id: nt104-trig-of-multiple-of-inverse
 language: cpp
 severity: warning
@@ -52,8 +53,12 @@ rule:
         field: arguments
         has:
           kind: binary_expression
-          has:
-            kind: call_expression
-            has:
-              field: function
-              regex: '^((std|glm)::)?a(sin|cos|tan)[fl]?$'
+          all:
+            - has:
+                kind: number_literal
+                regex: '^(2(\.0*)?|0?\.50*)[fFlL]?$'
+            - has:
+                kind: call_expression
+                has:
+                  field: function
+                  regex: '^((std|glm)::)?a(sin|cos|tan)[fl]?$'
