@@ -114,6 +114,7 @@ def copy_package(package: str, tree: Path) -> PackageTree:
     if not info.installed:
         return info
     dest_root = tree / package
+    copied: set[Path] = set()
     for source in package_headers(package):
         dest = dest_root / source[len(INCLUDE):]
         if not dest.suffix:
@@ -123,11 +124,15 @@ def copy_package(package: str, tree: Path) -> PackageTree:
         if not (dest.is_file() and dest.stat().st_size == size):
             dest.parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(source, dest)
+        copied.add(dest)
         info.files += 1
         info.bytes += size
         if language_for_path(dest) is not None:
             info.known_files += 1
             info.known_bytes += size
+    # What an earlier run left that this package no longer installs (or copied under another name).
+    for stale in [p for p in dest_root.rglob("*") if (p.is_file() or p.is_symlink()) and p not in copied]:
+        stale.unlink()
     return info
 
 
