@@ -13,7 +13,7 @@ import re
 from bisect import bisect_right
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
-from typing import ClassVar, Iterable, Iterator
+from typing import Callable, ClassVar, Iterable, Iterator, TypeVar
 
 from tree_sitter import Node, Query, QueryCursor, Tree
 
@@ -24,6 +24,7 @@ from .patterns import Match, Matcher, Template, Unavailable, compile_expression,
 from .syntax import ALIASES, METHODS, callee, canonical_name, is_pure, iter_descendants, strip_parens, text
 
 BOM = b"\xef\xbb\xbf"
+T = TypeVar("T")
 _INTEGER_TYPE = re.compile(r"\b(?:int|unsigned|signed|long|short|char|bool|uint|u?int\d+_t|size_t|ptrdiff_t|[iu]vec\d)\b")
 
 
@@ -125,6 +126,15 @@ class FileContext:
         self.tree = tree
         self.root: Node = tree.root_node
         self.options: dict[str, object] = dict(options or {})
+        self._shared: dict[str, object] = {}
+
+    def shared(self, key: str, compute: "Callable[[], T]") -> "T":
+        """A value computed once per file and shared by the rules that ask for it under the same
+        key (an analysis two rules both need): it lives and dies with the context, so no
+        module keeps state between files."""
+        if key not in self._shared:
+            self._shared[key] = compute()
+        return self._shared[key]  # type: ignore[no-any-return]
 
     def option(self, rule: "Rule | type[Rule]", name: str) -> object:
         """A rule option from the configuration, else the rule's default."""

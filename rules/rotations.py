@@ -25,7 +25,6 @@ How the rules decide (one smell, one finding):
 from __future__ import annotations
 
 import re
-import weakref
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import ClassVar
@@ -392,20 +391,18 @@ def _concat(parts: list[object]) -> np.ndarray:
     return np.concatenate([np.atleast_1d(np.asarray(p, dtype=float)).ravel() for p in parts])
 
 
-_FILE_FUNCTIONS: weakref.WeakKeyDictionary[FileContext, dict[str, Node]] = weakref.WeakKeyDictionary()
-
-
 def file_functions(ctx: FileContext) -> dict[str, Node]:
     """Functions defined in the file, by plain name (the first definition of each)."""
-    found = _FILE_FUNCTIONS.get(ctx)
-    if found is None:
-        found = {}
+
+    def scan() -> dict[str, Node]:
+        found: dict[str, Node] = {}
         for node in nodes_of_types(ctx.tree.language, ctx.root, frozenset({"function_definition"})):
             name = function_name(node)
             if name:
                 found.setdefault(name.split("::")[-1], node)
-        _FILE_FUNCTIONS[ctx] = found
-    return found
+        return found
+
+    return ctx.shared("rotations.file_functions", scan)
 
 
 def function_name(definition: Node) -> str:
@@ -637,15 +634,10 @@ def _file_builders(ctx: FileContext) -> list[Builder]:
     return out
 
 
-_CLAIMS: weakref.WeakKeyDictionary[FileContext, list[Candidate]] = weakref.WeakKeyDictionary()
-
-
 def candidates(ctx: FileContext, rule: type[Rule]) -> list[Candidate]:
     """Every rotation built through an angle in the file (both codes), computed once."""
-    found = _CLAIMS.get(ctx)
-    if found is None:
-        found = _CLAIMS[ctx] = list(_scan(ctx, rule)) if any(n in ctx.src for n in _NEEDS) else []
-    return found
+    return ctx.shared("rotations.candidates",
+                      lambda: list(_scan(ctx, rule)) if any(n in ctx.src for n in _NEEDS) else [])
 
 
 def claimed_by_rotation(ctx: FileContext, node: Node) -> bool:
