@@ -29,6 +29,8 @@ sys.path.insert(0, str(REPO))
 
 from notrig.rules.angles import exact_cos, f32, rounded
 
+from study_output import emit  # noqa: E402  (bench/ is the script's folder)
+
 THRESHOLDS_DEG = (0.5, 1.0, 5.0, 10.0, 30.0, 45.0, 60.0, 90.0, 120.0, 150.0, 179.0)
 
 EXHAUSTIVE = r"""
@@ -459,13 +461,7 @@ def main() -> int:
                 "speed": speed(work, args.quick)}
     command = "bench/angles.py" + (" --quick" if args.quick else "") + (f" --json {args.json}" if args.json else "")
     out = studies(data, command)
-    for study in out:
-        print(f"{study['rule']}: {study['title']}")
-        for line in study["lines"]:
-            print("    " + line)
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(out, indent=1) + "\n")
+    emit(out, args.json)
     return 0
 
 

@@ -24,6 +24,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from study_output import emit  # noqa: E402  (bench/ is the script's folder)
+
 ROOT = Path(__file__).resolve().parent.parent
 PROGRAM = ROOT / "bench" / "reference.cpp"
 FLAGS = ["-std=c++17", "-O2"]
@@ -124,13 +126,7 @@ def main(argv: list[str] | None = None) -> int:
     points, rounds = (4000, 3) if args.quick else (args.points, args.rounds)
     data = measure(points, rounds)
     found = studies(data, points, rounds)
-    for study in found:
-        print(f"{study['rule']}  {study['title']}")
-        for line in study["lines"]:
-            print(f"  {line}")
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(found, indent=2) + "\n", encoding="utf-8")
+    emit(found, args.json)
     return 0
 
 

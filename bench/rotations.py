@@ -41,6 +41,8 @@ from pathlib import Path
 
 import numpy as np
 
+from study_output import emit  # noqa: E402  (bench/ is the script's folder)
+
 REPO = Path(__file__).resolve().parent.parent
 REFERENCE = REPO / "rules" / "reference"
 EIGEN = "/usr/include/eigen3"
@@ -351,13 +353,7 @@ def main() -> int:
             lines_by_set[timing_set] = (work / "out.txt").read_text().splitlines()
     results = analyse(lines_by_set, probe_sets, probe_count)
     report = studies(results, args.quick)
-    for study in report:
-        print(f"{study['rule']}: {study['title']}")
-        for line in study["lines"]:
-            print(f"    {line}")
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+    emit(report, args.json)
     return 0
 
 
