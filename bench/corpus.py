@@ -47,9 +47,11 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import time
 from collections import Counter
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Callable
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
@@ -164,25 +166,39 @@ def shader_corpus() -> dict[str, list[str]]:
 # Run as `python bench/corpus.py --worker MODE LISTFILE JOBS` under the launcher.
 
 
-def _needles() -> tuple[bytes, ...]:
-    from notrig.linter.runner import prefilter
+# "Files that name a trig function" (the issue's floor): a trig name at the start of a word.
+# This was notrig's own prefilter before it learnt what each rule needs (linter/prefilter.py).
+TRIG_NAMES = frozenset((b"sin", b"cos", b"tan", b"asin", b"acos", b"atan"))
+
+
+def default_codes() -> frozenset[str]:
     from notrig.rules import RULES
 
-    return prefilter(frozenset(rule.code for rule in RULES if rule.default_enabled))
+    return frozenset(rule.code for rule in RULES if rule.default_enabled)
 
 
-def floor_files(files: list[str]) -> int:
+def names_trig(data: bytes) -> bool:
+    from notrig.linter.prefilter import word_start
+
+    return word_start(data, TRIG_NAMES)
+
+
+def notrig_wants(data: bytes) -> bool:
+    from notrig.linter.runner import prefilter
+
+    return prefilter(default_codes()).wanted(data)
+
+
+def floor_files(files: list[str], wanted: Callable[[bytes], bool] = names_trig) -> int:
     """Prefilter, parse what passes, one call_expression query per tree; returns the calls seen."""
-    from notrig.linter.runner import _wanted
     from tree_sitter import Query, QueryCursor
 
-    needles = _needles()
     queries: dict[str, Query] = {}
     calls = 0
     for path in files:
         with open(path, "rb") as handle:
             data = handle.read()
-        if not _wanted(data, needles):
+        if not wanted(data):
             continue
         language = language_for_path(path)
         assert language is not None
@@ -194,12 +210,9 @@ def floor_files(files: list[str]) -> int:
     return calls
 
 
-def prefilter_count(files: list[str], codes: frozenset[str] | None = None) -> int:
-    """Files the byte prefilter passes: for `codes`, or for the default rules (the floor's)."""
-    from notrig.linter.runner import _wanted, prefilter
-
-    needles = _needles() if codes is None else prefilter(codes)
-    return sum(_wanted(Path(path).read_bytes(), needles) for path in files)
+def notrig_floor_files(files: list[str]) -> int:
+    """The floor's work on the files notrig's own prefilter passes: what notrig adds per file."""
+    return floor_files(files, notrig_wants)
 
 
 def worker(mode: str, list_file: str, jobs: int) -> int:
@@ -207,10 +220,164 @@ def worker(mode: str, list_file: str, jobs: int) -> int:
     if mode == "read":
         read_all(files)
         return 0
-    action = {"parse": parse_files, "floor": floor_files}[mode]
+    action = {"parse": parse_files, "floor": floor_files, "notrig-floor": notrig_floor_files}[mode]
+    if mode == "notrig-floor":
+        notrig_wants(b"")  # import the rules once, before the workers fork, as notrig does
     with multiprocessing.get_context("fork").Pool(jobs) as pool:
         sum(pool.imap_unordered(action, chunks(files, jobs)))
     return 0
+
+
+# ---------------------------------------------------------------------------------- prefilter levels
+# How many files each prefilter level lets through to the parser, what the test costs, and what
+# it misses: the findings of every default rule on every file parsed (no prefilter at all) are
+# the truth each level is held to.
+
+
+def calls_trig(data: bytes) -> bool:
+    from notrig.linter.prefilter import calls
+
+    return bool(calls(data, TRIG_NAMES | {b"atan2"}))
+
+
+def nt101_wants(data: bytes) -> bool:
+    from notrig.linter.runner import prefilter
+
+    return prefilter(frozenset({"NT101"})).wanted(data)
+
+
+# (name, what it tests, the test, the rules whose findings it is held to: None for every default one)
+LEVELS: tuple[tuple[str, str, Callable[[bytes], bool] | None, str | None], ...] = (
+    ("every file", "no prefilter", None, None),
+    ("names trig", "a trig name at the start of a word (the floor's; notrig's before)", names_trig, None),
+    ("calls trig", "a call of sin, cos, tan, asin, acos, atan or atan2", calls_trig, None),
+    ("notrig", "the calls each default rule needs (NT401's after a loop keyword)", notrig_wants, None),
+    ("notrig NT101", "the calls NT101 needs (--select NT101)", nt101_wants, "NT101"),
+)
+
+
+class _Everything:
+    """A stand-in for runner.prefilter's result that lets every rule run on every file."""
+
+    def __init__(self, enabled: frozenset[str]) -> None:
+        from notrig.linter.runner import _rules, _unused_rule
+
+        self.rules = [r for r in _rules() if r.code in enabled and r.code != _unused_rule().code]
+
+    def active(self, src: bytes) -> list[object]:
+        return list(self.rules)
+
+    def wanted(self, src: bytes) -> bool:
+        return True
+
+
+def level_worker(files: list[str]) -> list[tuple[str, list[bool], list[tuple[str, int]], list[tuple[str, int]]]]:
+    """Per file: which levels pass it, the findings with no prefilter, the findings notrig gives."""
+    from notrig.linter import runner
+
+    real = runner.prefilter
+    enabled = default_codes()
+    rows = []
+    for path in files:
+        data = Path(path).read_bytes()
+        language = language_for_path(path)
+        assert language is not None
+        passes = [test is None or test(data) for _, _, test, _ in LEVELS]
+        runner.prefilter = _Everything  # type: ignore[assignment]
+        try:
+            truth = [(f.code, f.start) for f in runner.analyze(data, language, enabled, path).findings]
+        finally:
+            runner.prefilter = real
+        gated = [(f.code, f.start) for f in runner.analyze(data, language, enabled, path).findings] if passes[3] else []
+        rows.append((path, passes, truth, gated))
+    return rows
+
+
+@dataclass
+class LevelFigures:
+    name: str
+    what: str
+    files: int = 0
+    seconds: float = 0.0  # the test alone over every file's bytes, one process
+    findings: int = 0
+    missed: int = 0
+
+
+def prefilter_levels(files: list[str], jobs: int) -> list[LevelFigures]:
+    figures = [LevelFigures(name, what) for name, what, _, _ in LEVELS]
+    data = [Path(p).read_bytes() for p in files]
+    for figure, (_, _, test, _) in zip(figures, LEVELS):
+        if test is not None:
+            test(b"")  # imports and compiled patterns: not the test's own cost
+            started = time.perf_counter()
+            for item in data:
+                test(item)
+            figure.seconds = time.perf_counter() - started
+    del data
+    with multiprocessing.get_context("fork").Pool(jobs) as pool:
+        for rows in pool.imap_unordered(level_worker, chunks(tuple(files), jobs)):
+            for path, passes, truth, gated in rows:
+                for index, (figure, (_, _, _, only)) in enumerate(zip(figures, LEVELS)):
+                    expected = {f for f in truth if only is None or f[0] == only}
+                    if figure.name == "notrig":
+                        seen = set(gated)  # its per-rule gating inside a file too
+                    else:
+                        seen = expected if passes[index] else set()
+                    figure.files += passes[index]
+                    figure.findings += len(seen)
+                    figure.missed += len(expected - seen)
+    return figures
+
+
+# ---------------------------------------------------------------------------------- scaling
+
+
+SCALING_COUNTS = (1, 10, 100, 1000)
+BIG_FILE_BYTES = 10_000_000  # under the default --max-file-size (10 MiB)
+
+
+@dataclass
+class ScalePoint:
+    label: str
+    files: int
+    bytes: int
+    walls: list[float] = field(default_factory=list)
+    peaks: list[float] = field(default_factory=list)
+
+
+def scaling_points(tree: Path, files: list[str], tmp: str) -> list[tuple[ScalePoint, list[str]]]:
+    """Nested random samples of the tree (seeded: the same files every run), the whole tree, and
+    one 10 MB file made of the tree's files that call trig functions, one after another."""
+    import random
+
+    order = random.Random(8).sample(files, len(files))
+    points = [(ScalePoint(f"{n} files", n, sum(os.path.getsize(p) for p in order[:n])), order[:n])
+              for n in SCALING_COUNTS if n < len(files)]
+    points.append((ScalePoint("all files", len(files), sum(os.path.getsize(p) for p in files)), [str(tree)]))
+    big = Path(tmp) / "big.cpp"
+    with open(big, "wb") as out:
+        for path in order:
+            data = Path(path).read_bytes()
+            if path.endswith((".h", ".hpp", ".cpp", ".cc", ".cxx", ".hh", ".inl")) and notrig_wants(data):
+                out.write(data if data.endswith(b"\n") else data + b"\n")
+                if out.tell() >= BIG_FILE_BYTES:
+                    break
+    size = big.stat().st_size  # 10 MB, or less on a tree that has less (--quick)
+    points.append((ScalePoint(f"one {size / MB:.1f} MB file", 1, size), [str(big)]))
+    return points
+
+
+def measure_scaling(tree: Path, files: list[str], jobs: int, rounds: int, tmp: str) -> list[ScalePoint]:
+    notrig = notrig_command()
+    if notrig is None:
+        return []
+    points = scaling_points(tree, files, tmp)
+    for _ in range(rounds):
+        for point, paths in points:
+            figures = launch([*notrig, "check", "--no-cache", "--exit-zero", "-q", "--jobs", str(jobs), *paths])
+            point.walls.append(figures["wall"])
+            point.peaks.append(figures["peak_kib"] / 1024)
+    return [point for point, _ in points]
 
 
 # ---------------------------------------------------------------------------------- timing
@@ -264,6 +431,7 @@ def build_modes(tree: Path, list_file: str, jobs: int, cache_dir: str) -> list[M
         Mode("read", [*me, "read", list_file, "1"]),
         Mode(f"parse x{jobs}", [*me, "parse", list_file, str(jobs)]),
         Mode(f"floor x{jobs}", [*me, "floor", list_file, str(jobs)]),
+        Mode(f"floor' x{jobs}", [*me, "notrig-floor", list_file, str(jobs)]),
         Mode("notrig NT101", [*check, "--no-cache", "--select", "NT101", str(tree)]),
         Mode("notrig every rule", [*check, "--no-cache", str(tree)]),
         Mode("notrig cached", [*check, "--cache-dir", cache_dir, str(tree)]),
@@ -319,9 +487,36 @@ def ratio(a: float, b: float) -> float:
     return a / b if b and not math.isnan(b) else math.nan
 
 
-def report(infos: list[PackageTree], files: list[str], passed: int, passed_nt101: int, modes: list[Mode], start_s: float,
-           found: Counter[str], matched: Counter[str], shaders: dict[str, list[str]], args: argparse.Namespace
-           ) -> dict[str, object]:
+def report_levels(levels: list[LevelFigures], total: int) -> list[dict[str, object]]:
+    if not levels:
+        return []
+    print(f"{'prefilter level':16} {'parsed':>7} {'of all':>7} {'test s':>7} {'findings':>8} {'missed':>6}  what it tests")
+    for level in levels:
+        print(f"{level.name:16} {level.files:7} {ratio(level.files, total):7.1%} {level.seconds:7.2f} "
+              f"{level.findings:8} {level.missed:6}  {level.what}")
+    print("  (test s: the byte test alone over every file, one process; missed: findings of its rules, run on every "
+          "file with no prefilter, that the level's parse set loses)")
+    print()
+    return [asdict(level) for level in levels]
+
+
+def report_scaling(points: list[ScalePoint]) -> list[dict[str, object]]:
+    if not points:
+        return []
+    print(f"{'scaling (every rule)':20} {'files':>6} {'MB':>7} {'wall s':>7} {'ms/file':>8} {'MB/s':>6} {'peak MiB':>9}")
+    rows = []
+    for point in points:
+        wall, peak = statistics.median(point.walls), statistics.median(point.peaks)
+        print(f"{point.label:20} {point.files:6} {point.bytes / MB:7.2f} {wall:7.3f} {wall / point.files * 1000:8.2f} "
+              f"{point.bytes / MB / wall:6.1f} {peak:9.0f}")
+        rows.append({**asdict(point), "wall_s": wall, "peak_mib": peak})
+    print()
+    return rows
+
+
+def report(infos: list[PackageTree], files: list[str], levels: list[LevelFigures], modes: list[Mode], start_s: float,
+           found: Counter[str], matched: Counter[str], shaders: dict[str, list[str]], points: list[ScalePoint],
+           args: argparse.Namespace) -> dict[str, object]:
     print(f"tree: {args.tree}")
     for info in infos:
         if info.installed:
@@ -334,13 +529,12 @@ def report(infos: list[PackageTree], files: list[str], passed: int, passed_nt101
         print(f"  {name:24} {'installed, not used' if installed(name) else 'not installed: skipped'}")
     total = sum(os.path.getsize(p) for p in files)
     print(f"  measured: {len(files)} files, {total / MB:.1f} MB")
-    print(f"  prefilter (notrig's default rules' trig names) passes {passed} files ({ratio(passed, len(files)):.1%}); "
-          f"NT101's alone (inverse names) {passed_nt101} ({ratio(passed_nt101, len(files)):.1%})")
     shader_files = sum(map(len, shaders.values()))
     print(f"shader files under /usr/share ({', '.join(SHADER_GLOBS)}): {shader_files}"
           + "".join(f"\n  {owner or '(no package)'}: {len(paths)}" for owner, paths in sorted(shaders.items())))
     print(f"cpus: {os.cpu_count()}, jobs: {args.jobs}, rounds: {args.rounds} (medians)")
     print()
+    level_rows = report_levels(levels, len(files))
     floor = next(m for m in modes if m.name.startswith("floor"))
     sg = next(m for m in modes if m.name.startswith("ast-grep"))
     print(f"{'mode':18} {'wall s':>8} {'cpu s':>8} {'peak MiB':>9} {'x floor':>8} {'x ast-grep':>10}")
@@ -358,11 +552,14 @@ def report(infos: list[PackageTree], files: list[str], passed: int, passed_nt101
     cached = next(m for m in modes if m.name == "notrig cached").median("wall")
     print(f"notrig cached / read: {ratio(cached, read):.2f}")
     print(f"start-up, `notrig check` on one small file: {start_s * 1000:.0f} ms (median of 10)")
+    print()
+    scaling_rows = report_scaling(points)
     nt1 = {code: n for code, n in sorted(found.items()) if code.startswith("NT1")}
     print(f"matches: ast-grep {sum(matched.values())} {dict(sorted(matched.items()))}; "
           f"notrig NT1 {sum(nt1.values())} {nt1}; notrig every rule {sum(found.values())} {dict(sorted(found.items()))}")
     return {"tree": str(args.tree), "packages": [asdict(i) for i in infos], "files": len(files), "bytes": total,
-            "prefilter_passes": passed, "prefilter_passes_nt101": passed_nt101, "jobs": args.jobs, "rounds": args.rounds, "cpus": os.cpu_count(),
+            "levels": level_rows, "scaling": scaling_rows, "jobs": args.jobs, "rounds": args.rounds,
+            "cpus": os.cpu_count(),
             "modes": rows, "cached_over_read": ratio(cached, read), "startup_s": start_s,
             "astgrep_matches": dict(matched), "notrig_findings": dict(found),
             "shader_files": {owner: len(paths) for owner, paths in shaders.items()}}
@@ -379,19 +576,21 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-boost", action="store_true", help=f"leave {BOOST} out")
     parser.add_argument("--quick", action="store_true", help="glm only, 1 round")
     parser.add_argument("--json", type=Path, metavar="PATH", help="also write the figures here")
+    parser.add_argument("--no-levels", action="store_true", help="skip the prefilter levels (a parse of every file)")
+    parser.add_argument("--no-scaling", action="store_true", help="skip the scaling runs")
+    parser.add_argument("--scaling-rounds", type=int, default=3)
     args = parser.parse_args(argv)
     if args.rounds < 1 or args.jobs < 1:
         parser.error("--rounds and --jobs must be at least 1")
     packages = QUICK_PACKAGES if args.quick else tuple(p for p in PACKAGES if not (args.no_boost and p == BOOST))
     if args.quick:
-        args.rounds = 1
+        args.rounds = args.scaling_rounds = 1
     infos, files = build_tree(args.tree, packages)
     if not files:
         parser.error("none of the packages is installed: the tree is empty")
     for path in files:  # warm the page cache, untimed
         read_all((path,))
-    passed = prefilter_count(files)
-    passed_nt101 = prefilter_count(files, frozenset({"NT101"}))
+    levels = [] if args.no_levels else prefilter_levels(files, args.jobs)
     with tempfile.TemporaryDirectory(prefix="notrig-corpus-") as tmp:
         list_file = os.path.join(tmp, "files.txt")
         Path(list_file).write_text("\n".join(files) + "\n")
@@ -405,7 +604,8 @@ def main(argv: list[str] | None = None) -> int:
                 timed(mode)
         start_s = startup(args.jobs)
         found, matched = notrig_findings(args.tree, args.jobs), astgrep_matches(args.tree, args.jobs)
-    figures = report(infos, files, passed, passed_nt101, modes, start_s, found, matched, shader_corpus(), args)
+        points = [] if args.no_scaling else measure_scaling(args.tree, files, args.jobs, args.scaling_rounds, tmp)
+    figures = report(infos, files, levels, modes, start_s, found, matched, shader_corpus(), points, args)
     if args.json:
         args.json.write_text(json.dumps(figures, indent=2, default=str) + "\n")
     return 0

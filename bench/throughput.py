@@ -150,15 +150,15 @@ def parse_files(files: list[str] | tuple[str, ...]) -> int:
 def prefilter_parse(files: tuple[str, ...]) -> int:
     """Read every file, parse only those notrig's byte prefilter lets through (its default
     rules): the floor under `notrig check` in one process."""
-    from notrig.linter.runner import _wanted, prefilter
+    from notrig.linter.runner import prefilter
     from notrig.rules import RULES
 
-    needles = prefilter(frozenset(r.code for r in RULES if r.default_enabled))
+    selection = prefilter(frozenset(r.code for r in RULES if r.default_enabled))
     parsed = 0
     for path in files:
         with open(path, "rb") as handle:
             data = handle.read()
-        if _wanted(data, needles):
+        if selection.wanted(data):
             parse_files([path])
             parsed += 1
     return parsed

@@ -53,9 +53,12 @@ class Rule:
     name: ClassVar[str]
     summary: ClassVar[str]  # one line for tables
     default_enabled: ClassVar[bool] = True
-    # The rule can only fire in a file whose bytes contain one of these (checked before
-    # parsing, with `in`: a substring scan runs at memory speed, a regex does not).
-    needs: ClassVar[tuple[bytes, ...]] = (b"",)
+    # The rule can only fire in a file that calls one of these functions (canonical C names:
+    # `sin` stands for sinf, std::sin and __sinf too); empty: in any file. linter/prefilter.py
+    # checks this on the bytes, so that a file no enabled rule can fire in is never parsed.
+    needs: ClassVar[tuple[bytes, ...]] = ()
+    # ...and only where one of these words comes before such a call (NT401: a loop keyword).
+    needs_before: ClassVar[tuple[bytes, ...]] = ()
     # Configuration keys the rule reads (`[tool.notrig]`, kebab-case) -> (type, default).
     # The context hands them out as `ctx.option(name)`.
     options: ClassVar[dict[str, tuple[type, object]]] = {}

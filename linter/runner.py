@@ -25,6 +25,7 @@ from .cache import Cache, CachedAnalysis
 from .config import DEFAULT_MAX_FILE_SIZE
 from .fixes import Fix, WriteError, apply_edits, choose, write_atomically
 from .languages import LANGUAGES, Language
+from .prefilter import Prefilter
 from .rule import FileContext, Finding, LineIndex, Rule
 from .syntax import error_count
 
@@ -101,24 +102,16 @@ def _unused_rule() -> Rule:
     return BY_CODE[UNUSED_SUPPRESSION]
 
 
+def prefilter(enabled: frozenset[str]) -> Prefilter:
+    """What a file must call for any enabled rule to fire (NT900 is gated by the suppression
+    mark instead: it reports comments, not calls)."""
+    return _prefilter(_rules(), _unused_rule().code, enabled)
+
+
 @lru_cache(maxsize=64)
-def prefilter(enabled: frozenset[str]) -> tuple[bytes, ...]:
-    """The byte strings one of which a file must contain for any enabled rule to fire."""
-    return tuple(sorted({n for rule in _rules() if rule.code in enabled for n in rule.needs}))
-
-
-_WORD = frozenset(b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_")
-
-
-def _wanted(src: bytes, needles: tuple[bytes, ...]) -> bool:
-    """Whether `src` holds a needle at the start of a word (`acosf`, `std::acos`, not `basin`)."""
-    for needle in needles:
-        i = src.find(needle)
-        while i >= 0:
-            if i == 0 or src[i - 1] not in _WORD:
-                return True
-            i = src.find(needle, i + 1)
-    return False
+def _prefilter(rules: tuple[Rule, ...], unused: str, enabled: frozenset[str]) -> Prefilter:
+    # Keyed by the rules too: a test that swaps the registry must not get the old rules back.
+    return Prefilter([rule for rule in rules if rule.code in enabled and rule.code != unused])
 
 
 @dataclass
@@ -138,7 +131,7 @@ def analyze(src: bytes, language: Language, enabled: frozenset[str], path: str =
     if file_codes:
         enabled = frozenset(c for c in enabled if not any(c.startswith(s) for s in file_codes))
     unused = _unused_rule()
-    active = [r for r in _rules() if r.code in enabled and r.code != unused.code and _wanted(src, r.needs)]
+    active = prefilter(enabled).active(src)
     check_unused = unused.code in enabled and _SUPPRESSION_MARK in src
     if not active and not check_unused:
         return Analysis([], None, [])
@@ -302,7 +295,7 @@ def _check_bytes(raw: bytes, language: Language, options: CheckOptions, result: 
     except UnicodeDecodeError:
         result.warnings.append(f"{path}: skipped: not valid {encoding.codec}")
         return []
-    if not _wanted(src, prefilter(options.enabled)) and _SUPPRESSION_MARK not in src:
+    if not prefilter(options.enabled).wanted(src) and _SUPPRESSION_MARK not in src:
         return []
     try:
         src.decode("utf-8")

@@ -716,7 +716,7 @@ class AtanOfRatio(Rule):
     code = "NT303"
     name = "atan-of-ratio"
     summary = "`atan(y/x)` → `atan2(y, x)` (display-only: the quadrant changes)"
-    needs = (b"atan",)
+    needs = (b"atan", b"atan2")
     display_only = True
 
     def check(self, ctx: FileContext) -> Iterator[Finding]:

@@ -581,6 +581,7 @@ class LoopPhaseTrig(Rule):
     name = "loop-phase-trig"
     summary = "sin/cos of a phase advancing by a fixed step in a loop → one rotation per step"
     needs = (b"sin", b"cos")
+    needs_before = (b"for", b"while", b"do")  # the call is in a loop's body
     options: ClassVar[dict[str, tuple[type, object]]] = {"loop-min-iterations": (int, 8), "loop-reseed-every": (int, 64)}
 
     def check(self, ctx: FileContext) -> Iterator[Finding]:

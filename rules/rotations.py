@@ -171,7 +171,7 @@ LIBRARY_FROM_TO: dict[str, tuple[str, str]] = {
 }
 
 _HEADER = "trigfree.h"
-_NEEDS = (b"acos", b"atan")  # a rule can fire only where one of these is in the file
+_NEEDS = (b"acos", b"atan", b"atan2")  # a rule can fire only where one of these is called
 
 # --- numbers: what an expression computes ---------------------------------------------------
 

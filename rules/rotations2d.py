@@ -135,7 +135,7 @@ class RotationFromAtan2(Rule):
     code = "NT203"
     name = "rotation-from-atan2"
     summary = "`mat2(cos a, sin a, -sin a, cos a)` with `a = atan2(d.y, d.x)` → columns from `normalize(d)`"
-    needs = (b"atan",)
+    needs = (b"atan", b"atan2")
 
     def check(self, ctx: FileContext) -> Iterator[Finding]:
         covered: list[tuple[int, int]] = []
@@ -419,7 +419,7 @@ class EulerFromDirection(Rule):
     code = "NT204"
     name = "euler-from-direction"
     summary = "yaw/pitch from `atan2`/`asin` of a direction fed to a rotation → a basis from cross products"
-    needs = (b"atan", b"asin")
+    needs = (b"atan", b"atan2", b"asin")
     display_only = True
 
     def check(self, ctx: FileContext) -> Iterator[Finding]:

@@ -16,7 +16,7 @@ from .rotations import claimed_by_rotation
 
 SAFE, UNSAFE = Applicability.SAFE, Applicability.UNSAFE
 
-_NEEDS_INVERSE = (b"acos", b"asin", b"atan")
+_NEEDS_INVERSE = (b"acos", b"asin", b"atan", b"atan2")
 _EXACT = "the identity holds wherever the original is finite, and the rewrite has fewer roundings"
 _DOMAIN = "the identity holds on [-1, 1], where the original is finite, and the rewrite is at least as accurate (measured)"
 _ATAN_OVERFLOW = "x*x overflows for |x| > 1.8e19 in float32, where the original gives ±1 or 0"
@@ -213,7 +213,7 @@ class TrigOfAtan2(RoundTripRule):
     code = "NT103"
     name = "trig-of-atan2"
     summary = "`cos(atan2(y,x))` → `x/hypot(x,y)`, `vec2(cos(a), sin(a))` → `normalize(v)`"
-    needs = (b"atan",)
+    needs = (b"atan", b"atan2")
     rewrites = (
         Rewrite("sin(atan2($y, $x))", ("$y / hypot($x, $y)", "$y / length(vec2($x, $y))"), UNSAFE, _ORIGIN),
         Rewrite("cos(atan2($y, $x))", ("$x / hypot($x, $y)", "$x / length(vec2($x, $y))"), UNSAFE, _ORIGIN),

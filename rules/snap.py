@@ -138,7 +138,7 @@ class AngleSnap(Rule):
     code = "NT402"
     name = "atan2-snap"
     summary = "`atan2` rounded to a multiple of π/4 and back through cos/sin → `snap8(v)`"
-    needs = (b"atan",)
+    needs = (b"atan", b"atan2")
 
     def check(self, ctx: FileContext) -> Iterator[Finding]:
         for group in _groups(ctx):

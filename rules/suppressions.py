@@ -34,7 +34,8 @@ class UnusedSuppression(Rule):
     code = "NT900"
     name = "unused-suppression"
     summary = "a `notrig: ignore` comment that suppresses nothing"
-    needs = (b"notrig:",)
+    # No calls: the engine runs this where a file holds the suppression mark `notrig:`.
+    needs = ()
 
     def check(self, ctx: FileContext) -> Iterator[Finding]:
         return iter(())  # the engine's suppression pass reports these (linter/suppress.py)

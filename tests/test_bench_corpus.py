@@ -34,11 +34,21 @@ def test_quick_run_prints_finite_ratios(tmp_path: Path) -> None:
                           capture_output=True, text=True, timeout=600, check=False)
     assert proc.returncode == 0, proc.stderr
     figures = json.loads(out.read_text())
-    assert figures["files"] > 100 and 0 < figures["prefilter_passes"] < figures["files"]
+    assert figures["files"] > 100
     assert (tmp_path / "tree" / "libglm-dev" / "glm" / "glm.hpp").is_file()
+    levels = {level["name"]: level for level in figures["levels"]}
+    assert levels["every file"]["files"] == figures["files"]
+    # Each level parses fewer files than the one before it and loses no finding on this real tree.
+    order = ["every file", "names trig", "calls trig", "notrig"]
+    assert all(levels[a]["files"] >= levels[b]["files"] for a, b in zip(order, order[1:]))
+    assert 0 < levels["notrig"]["files"] < levels["names trig"]["files"]
+    assert levels["notrig"]["findings"] > 0
+    assert [levels[name]["missed"] for name in levels] == [0] * len(levels)
+    assert [point["files"] for point in figures["scaling"]][:3] == [1, 10, 100]
+    assert all(point["wall_s"] > 0 and point["peak_mib"] > 0 for point in figures["scaling"])
     modes = figures["modes"]
-    assert set(modes) == {"read", "parse x2", "floor x2", "notrig NT101", "notrig every rule", "notrig cached",
-                          "ast-grep NT1"}
+    assert set(modes) == {"read", "parse x2", "floor x2", "floor' x2", "notrig NT101", "notrig every rule",
+                          "notrig cached", "ast-grep NT1"}
     for name, row in modes.items():
         assert row["problem"] == "", name
         for key in ("wall_s", "cpu_s", "peak_mib", "x_floor", "x_astgrep"):
