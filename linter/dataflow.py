@@ -22,7 +22,7 @@ from functools import cached_property
 from tree_sitter import Language, Node
 
 from .languages import Dialect
-from .syntax import METHODS, PURE, callee, is_pure, iter_descendants, nodes_of_types, strip_parens, text
+from .syntax import METHODS, PURE, Callee, callee, is_pure, iter_descendants, nodes_of_types, strip_parens, text
 
 _SCOPE_TYPES = frozenset(
     {
@@ -34,6 +34,8 @@ _SCOPE_TYPES = frozenset(
 _FACTS_CACHE = 256  # functions whose facts are kept at once
 _FUNCTION_TYPES = frozenset({"function_definition", "lambda_expression"})
 _LOOP_TYPES = frozenset({"for_statement", "while_statement", "do_statement", "for_range_loop"})
+_SCANNED_TYPES = _LOOP_TYPES | {"identifier", "parameter_declaration", "declaration", "assignment_expression",
+                                "update_expression", "pointer_expression", "call_expression"}
 _CONST_METHODS = frozenset(METHODS) | {
     "x", "y", "z", "w", "size", "squaredNorm", "lengthSquared", "length2", "transpose",
     "inverse", "eval", "cast", "get", "at", "begin", "end", "cbegin", "cend", "empty", "rows",
@@ -154,10 +156,12 @@ def _param_writes(param: Node, references: bool) -> bool:
 class FileFacts:
     """What the file as a whole says: its globals and which calls write their arguments."""
 
-    def __init__(self, root: Node, dialect: Dialect, language: Language) -> None:
+    def __init__(self, root: Node, dialect: Dialect, language: Language,
+                 callees: dict[int, Callee] | None = None) -> None:
         self.root = root
         self.dialect = dialect
         self.language = language  # the tree-sitter language, for queries
+        self._callees: dict[int, Callee] = {} if callees is None else callees  # shared with the rules' context
         # Rules walk the file in order, so recent functions are the ones asked about again;
         # keeping every function's facts would hold the whole file's nodes in memory.
         self._functions: OrderedDict[int, FunctionFacts] = OrderedDict()
@@ -240,6 +244,13 @@ class FileFacts:
                 nested.append([])
         return (starts, outers), nested
 
+    def callee(self, call: Node) -> Callee:
+        """`syntax.callee(call)`, worked out once per call of the file."""
+        info = self._callees.get(call.id)
+        if info is None:
+            info = self._callees[call.id] = callee(call, self.dialect)
+        return info
+
     def facts(self, function: Node) -> FunctionFacts:
         facts = self._functions.get(function.id)
         if facts is None:
@@ -292,7 +303,11 @@ class FunctionFacts:
 
     def _scan(self) -> None:
         writes: list[Node] = []
-        for node in iter_descendants(self.function):
+        # Only the node types below matter: a query finds them in C, in document order, rather
+        # than a Python loop visiting every node (most of them punctuation and literals).
+        found = nodes_of_types(self.file.language, self.function, _SCANNED_TYPES)
+        found.sort(key=lambda n: (n.start_byte, -n.end_byte))
+        for node in found:
             kind = node.type
             if kind == "identifier":
                 self._uses.append(node)
@@ -371,7 +386,7 @@ class FunctionFacts:
 
     def _written_arguments(self, call: Node) -> list[Node]:
         dialect = self.file.dialect
-        info = callee(call, dialect)
+        info = self.file.callee(call)
         args = list(info.args)
         fn = call.child_by_field_name("function")
         if info.constructor:

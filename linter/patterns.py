@@ -131,10 +131,11 @@ def _tokens(node: Node) -> list[bytes]:
 class Matcher:
     """Matches compiled patterns against the code of one file."""
 
-    def __init__(self, dialect: Dialect, facts: FileFacts) -> None:
+    def __init__(self, dialect: Dialect, facts: FileFacts, callees: dict[int, Callee] | None = None) -> None:
         self.dialect = dialect
         self.facts = facts
-        self._callees: dict[int, Callee] = {}  # every pattern asks again about the same calls
+        # Every pattern asks again about the same calls (the file's context shares its memo).
+        self._callees: dict[int, Callee] = {} if callees is None else callees
         self._seen: dict[int, SeenThrough | None] = {}
 
     def callee(self, node: Node) -> Callee:

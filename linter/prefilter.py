@@ -34,6 +34,7 @@ _WORD = frozenset(b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz01234567
 _C_SUFFIXES = (b"f", b"l")
 
 
+@lru_cache(maxsize=64)
 def _stems(names: frozenset[bytes]) -> tuple[bytes, ...]:
     """The names that contain no other name: scanning for them finds every name."""
     return tuple(sorted(n for n in names if not any(o != n and o in n for o in names)))

@@ -21,7 +21,7 @@ from .dataflow import FileFacts
 from .fixes import Applicability, DeadDeclaration, Edit, Fix, declaration_removal
 from .languages import Dialect, Language
 from .patterns import Match, Matcher, Template, Unavailable, compile_expression, pattern_head, render_first
-from .syntax import ALIASES, METHODS, callee, canonical_name, is_pure, iter_descendants, strip_parens, text
+from .syntax import ALIASES, METHODS, Callee, callee, canonical_name, is_pure, iter_descendants, strip_parens, text
 
 BOM = b"\xef\xbb\xbf"
 T = TypeVar("T")
@@ -109,7 +109,7 @@ def _tail_canonical(tail: str, dialect: Dialect) -> frozenset[str | None]:
     return frozenset(names)
 
 
-def _tail_may_be(tail: str, dialect: Dialect, wanted: set[str | None]) -> bool:
+def _tail_may_be(tail: str, dialect: Dialect, wanted: frozenset[str | None]) -> bool:
     return bool(_tail_canonical(tail, dialect) & wanted)
 
 
@@ -130,6 +130,9 @@ class FileContext:
         self.root: Node = tree.root_node
         self.options: dict[str, object] = dict(options or {})
         self._shared: dict[str, object] = {}
+        # Rules ask about the same calls again and again: each call's callee is worked out once.
+        self._callees: dict[int, Callee] = {}
+        self._calls: dict[frozenset[str | None], list[Node]] = {}
 
     def shared(self, key: str, compute: "Callable[[], T]") -> "T":
         """A value computed once per file and shared by the rules that ask for it under the same
@@ -149,11 +152,18 @@ class FileContext:
 
     @cached_property
     def facts(self) -> FileFacts:
-        return FileFacts(self.root, self.dialect, self.tree.language)
+        return FileFacts(self.root, self.dialect, self.tree.language, self._callees)
 
     @cached_property
     def matcher(self) -> Matcher:
-        return Matcher(self.dialect, self.facts)
+        return Matcher(self.dialect, self.facts, self._callees)
+
+    def callee(self, node: Node) -> Callee:
+        """`syntax.callee(node)`, worked out once per call of this file."""
+        info = self._callees.get(node.id)
+        if info is None:
+            info = self._callees[node.id] = callee(node, self.dialect)
+        return info
 
     @cached_property
     def _calls_by_tail(self) -> dict[bytes, list[Node]]:
@@ -171,12 +181,15 @@ class FileContext:
     def calls(self, *names: str | None) -> Iterator[Node]:
         """Calls of the canonical functions `names` (None: calls of unknown functions and
         constructors), in source order."""
-        wanted = set(names)
-        nodes: list[Node] = []
-        for tail, group in self._calls_by_tail.items():
-            if _tail_may_be(tail.decode("utf-8", "surrogateescape"), self.dialect, wanted):
-                nodes.extend(n for n in group if callee(n, self.dialect).name in wanted)
-        nodes.sort(key=lambda n: n.start_byte)
+        wanted = frozenset(names)
+        nodes = self._calls.get(wanted)
+        if nodes is None:
+            nodes = []
+            for tail, group in self._calls_by_tail.items():
+                if _tail_may_be(tail.decode("utf-8", "surrogateescape"), self.dialect, wanted):
+                    nodes.extend(n for n in group if self.callee(n).name in wanted)
+            nodes.sort(key=lambda n: n.start_byte)
+            self._calls[wanted] = nodes
         return iter(nodes)
 
     def match(self, pattern: str, node: Node) -> Match | None:
