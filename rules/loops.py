@@ -49,6 +49,10 @@ _INT_TYPE = re.compile(r"\b(?:int|unsigned|signed|long|short|char|uint|u?int\d+_
 _FLOAT_CAST = re.compile(r"^(?:float|double|long double|half)$")
 _STATIC_FLOAT = re.compile(r"^static_cast<\s*(?:float|double|long double)\s*>$")
 _DOUBLE_NAMES = re.compile(r"^M_\w+$")  # <math.h>'s constants are double
+# Vector types (GLSL, HLSL, Metal, CUDA, glm, Eigen) and swizzles of several components.
+_VECTOR_TYPE = re.compile(r"^(?:\w+::)*(?:[bdiu]?vec[234]|(?:float|double|half|int|uint|min16float)[234]"
+                          r"|make_(?:float|double)[234]|Vector[234][fd]?|Array[234]?[fd]?)\b")
+_SWIZZLE = re.compile(r"^(?:[xyzw]{2,4}|[rgba]{2,4}|[stpq]{2,4})$")
 
 
 # --- the measured drift (rules/studies/loops.json) --------------------------------------
@@ -683,6 +687,28 @@ class LoopPhaseTrig(Rule):
 
     # -- message -----------------------------------------------------------------------------
 
+    def _vector_valued(self, group: _Group, node: Node, depth: int = 0) -> bool:
+        """Whether the phase may be a vector: it builds one (`vec3(...)`, `float2(...)`), takes a
+        swizzle of two or more components, or reads a variable of a vector type, directly or
+        through the loop's locals."""
+        for sub in iter_descendants(node):
+            if sub.type == "call_expression" and _VECTOR_TYPE.match(text(sub.child_by_field_name("function") or sub)):
+                return True
+            if sub.type == "field_expression" and _SWIZZLE.match(text(sub.child_by_field_name("field") or sub)):
+                return True
+            if sub.type != "identifier":
+                continue
+            var = group.analysis.facts.resolve(sub) or group.analysis.facts.file.globals.get(text(sub))
+            if var is None:
+                continue
+            if _VECTOR_TYPE.match(re.sub(r"\b(?:const|constexpr|static|uniform|in|highp|mediump|lowp)\b", "",
+                                         var.type_text).strip()):
+                return True
+            value = group.analysis.see_local(sub)
+            if value is not None and depth < 8 and self._vector_valued(group, value, depth + 1):
+                return True
+        return False
+
     def _precision(self, ctx: FileContext, group: _Group) -> str:
         """"float" or "double": the type sin/cos compute in at the call."""
         info = callee(group.calls[0], ctx.dialect)
@@ -812,6 +838,11 @@ class LoopPhaseTrig(Rule):
         seeds = self._seeds(group)
         if isinstance(seeds, str):
             return ctx.display_only("Rotate (sin, cos) once per iteration", seeds)
+        if self._vector_valued(group, group.phase):
+            # The rotation holds component by component, but the state would need the phase's
+            # vector type, which notrig does not infer (found in a real shader: `sin(k*h + vec3(...))`).
+            return ctx.display_only("Rotate (sin, cos) once per iteration",
+                                    "the phase is a vector: the rotated state needs its type")
         first, nxt = seeds
         precision = self._precision(ctx, group)
         ftype = self._declared_type(ctx, group) or precision
