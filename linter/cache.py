@@ -3,8 +3,20 @@
 An entry is keyed by a hash of everything the analysis of one file depends on: the engine (the
 notrig version, the source of the engine and the rules, the grammar versions), the file's
 language, the enabled rules (per-file ignores and suppression codes are already folded into
-them), the path (warnings name it), and the file's bytes. A changed file, configuration or
-notrig gets a new key, so nothing is ever invalidated: stale entries just stop being read.
+them), the path (warnings name it), and the SHA-256 of the file's bytes. A changed file,
+configuration or notrig gets a new key, so nothing is ever invalidated: stale entries just stop
+being read.
+
+Reading and hashing every file would still cost a warm run more than the reads themselves, so
+the run also keeps an index (as ruff's and mypy's caches do): for each file, its stat signature
+(size, mtime, ctime, inode, device), the SHA-256 of its bytes, and the key of its entry when that
+entry reports nothing. A file whose stat matches its record is neither read nor hashed, and one
+with nothing to report costs no lookup of its entry either (nor a read, unless it was parsed:
+a parsed file's result carries its text). ctime is in the signature because `os.utime` (or `touch -r`)
+can put an mtime back but not a ctime. A file changed within a timestamp's granularity of being
+stat'ed would keep its signature (git's "racy" files): a record is kept only for a file whose
+mtime and ctime are both more than RACY_NS before the run began, since every stat of the run
+comes after that, and a later change would then move its ctime.
 
 Fix options are deliberately not in the key: the findings of a file do not depend on them (fix
 levels travel with each fix). Under --fix a cached entry is used only when it has no findings,
@@ -15,18 +27,25 @@ Layout under the cache directory (`.notrig_cache` in the project root by default
     CACHEDIR.TAG, .gitignore       so backup tools and git leave the directory alone
     <version>/<kk>/<key>.clean     an empty file: nothing to report and nothing parsed (most files)
     <version>/<kk>/<key>.json      anything else: findings with their fixes, warnings
+    <version>/index                the index: one marshal'd dict, working directory -> path ->
+                                   (signature, content SHA-256, key of its entry when that reports
+                                   nothing, whether the file was parsed)
 
-Two runs may share the directory: a JSON entry is written to a temporary file and renamed over
-its name, so a reader sees all of an entry or none of it; a clean entry has no content to tear.
-An entry that cannot be read or decoded is a miss, and the run rewrites it.
+Two runs may share the directory: a JSON entry and the index are written to a temporary file and
+renamed over their names, so a reader sees all of one or none of it; a clean entry has no
+content to tear. Two runs that both rewrite the index: the last one wins, and the other's
+records are only missing, so its files are read and hashed once more. An entry or an index that
+cannot be read or decoded is a miss (an empty index), and the run rewrites it.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import marshal
 import os
 import tempfile
+import time
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -38,7 +57,7 @@ from .fixes import Applicability, DeadDeclaration, Edit, Fix
 from .rule import Finding, Location
 
 CACHE_DIR_NAME = ".notrig_cache"
-FORMAT = 1  # bump when the entry layout below changes
+FORMAT = 2  # bump when the entry or index layout below changes
 CACHEDIR_TAG = (
     "Signature: 8a477f597d28d172789f06886806bc55\n"
     "# This file is a cache directory tag created by notrig.\n"
@@ -108,11 +127,19 @@ class Cache:
 
     def key(self, path: str, language: str, enabled: frozenset[str], raw: bytes,
             rule_options: tuple[tuple[str, object], ...] = ()) -> str:
+        return self.key_of(path, language, enabled, content_digest(raw), rule_options).hex()
+
+    def key_of(self, path: str, language: str, enabled: frozenset[str], content: bytes,
+               rule_options: tuple[tuple[str, object], ...] = ()) -> bytes:
+        """The key (as bytes) of a file whose bytes have the SHA-256 `content`."""
         digest = _prefix(self.engine, language, enabled, rule_options).copy()
         # NUL ends each part: no path, language or code contains one, so no two keys' parts blur.
-        digest.update(path.encode("utf-8", "surrogateescape") + b"\0")
-        digest.update(raw)
-        return digest.hexdigest()
+        digest.update(path.encode("utf-8", "surrogateescape") + b"\0" + content)
+        return digest.digest()
+
+    def index(self) -> Index:
+        """The index of this directory as earlier runs left it (empty when absent or broken)."""
+        return Index.load(f"{self.directory}{os.sep}{__version__}{os.sep}index")
 
     def _entry(self, key: str) -> str:
         # Strings, not Paths: this runs once per file, and Path joins cost more than the lookup.
@@ -148,6 +175,97 @@ class Cache:
             os.close(os.open(f"{entry}.clean", os.O_WRONLY | os.O_CREAT, 0o644))
         else:
             _write_atomically(Path(f"{entry}.json"), json.dumps(_encode(analysis)).encode())
+
+
+def content_digest(raw: bytes) -> bytes:
+    return hashlib.sha256(raw).digest()
+
+
+# --- the index --------------------------------------------------------------------------------------
+
+# A file changed less than this before the run began is not recorded: a coarse timestamp (FAT's
+# 2 s, or an mtime set by a tool) could hide a second change after the stat.
+RACY_NS = 2_000_000_000
+# Records of files this run did not look at are kept (another tree may share the directory),
+# until the index would hold more than this many.
+MAX_RECORDS = 200_000
+_INDEX_MAGIC = f"notrig index {FORMAT}"
+
+Signature = tuple[int, int, int, int, int]
+# (signature, content SHA-256, key of its entry when that entry reports nothing (else b""),
+# whether that entry's file was parsed, so that its result carries its text)
+Record = tuple[Signature, bytes, bytes, bool]
+
+
+def signature(status: os.stat_result) -> Signature:
+    return (status.st_size, status.st_mtime_ns, status.st_ctime_ns, status.st_ino, status.st_dev)
+
+
+@dataclass
+class Index:
+    """What earlier runs learned about each file, so that an unchanged one is not read again.
+
+    Records are grouped by working directory, as tasks name files relative to it. The index lives
+    in the run's main process; the workers send what they learn back with their results."""
+
+    path: str
+    records: dict[str, dict[str, Record]]  # working directory -> path as the tasks give it -> record
+    started_ns: int = field(default_factory=time.time_ns)  # before any stat of this run
+    cwd: str = field(default_factory=os.getcwd)
+    learned: dict[str, Record] = field(default_factory=dict)
+
+    @staticmethod
+    def load(path: str) -> Index:
+        started = time.time_ns()
+        try:
+            with open(path, "rb") as handle:
+                data = marshal.loads(handle.read())
+            magic, records = data
+            if magic != _INDEX_MAGIC or not isinstance(records, dict):
+                raise ValueError(magic)
+        except (OSError, ValueError, EOFError, TypeError):
+            records = {}  # absent, torn, or from another layout: every file is read once more
+        return Index(path, records, started)
+
+    @property
+    def _here(self) -> dict[str, Record]:
+        here = self.records.get(self.cwd)
+        return here if isinstance(here, dict) else {}
+
+    def known(self, path: str, status: os.stat_result) -> Record | None:
+        """The record of the file at `path` when its stat is the one recorded; None when the
+        file must be read."""
+        record = self._here.get(path)
+        if record is None:
+            return None
+        try:
+            recorded, content, quiet, parsed = record
+            if recorded != signature(status) or not isinstance(content, bytes) or not isinstance(quiet, bytes):
+                return None
+        except (TypeError, ValueError):
+            return None  # a record of another shape: read the file
+        return record
+
+    def learn(self, path: str, record: Record) -> None:
+        """Keep what checking the file at `path` found, when its stat (taken before its bytes
+        were read) can be trusted on the next run: not racy."""
+        _size, mtime, ctime, _inode, _device = record[0]
+        if max(mtime, ctime) < self.started_ns - RACY_NS:
+            self.learned[path] = record
+
+    def save(self) -> None:
+        """Write the records, when this run learned anything new; failing to is no error."""
+        here = self._here
+        if all(here.get(path) == record for path, record in self.learned.items()):
+            return
+        records = {**self.records, self.cwd: {**here, **self.learned}}
+        if sum(len(group) for group in records.values() if isinstance(group, dict)) > MAX_RECORDS:
+            records = {self.cwd: self.learned}
+        try:
+            os.makedirs(os.path.dirname(self.path), exist_ok=True)
+            _write_atomically(Path(self.path), marshal.dumps((_INDEX_MAGIC, records)))
+        except (OSError, ValueError):
+            pass
 
 
 @lru_cache(maxsize=256)
@@ -247,4 +365,4 @@ def _int(value: Any) -> int:
     return value
 
 
-__all__ = ["Cache", "CachedAnalysis", "CACHE_DIR_NAME", "default_directory", "engine_fingerprint"]
+__all__ = ["Cache", "CachedAnalysis", "CACHE_DIR_NAME", "Index", "default_directory", "engine_fingerprint", "signature"]

@@ -226,7 +226,7 @@ def check_command(args: argparse.Namespace) -> int:
         tasks = []
         selections: dict[tuple[int, frozenset[str]], frozenset[str]] = {}
         for f in files:
-            ignored = per_file_ignored(f.settings, f.path)
+            ignored = per_file_ignored(f.settings, f.shown)
             key = (id(f.settings), ignored)
             if key not in selections:
                 enabled = select_codes(known, f.settings, cli_select=args.select, cli_ignore=args.ignore,
@@ -237,7 +237,7 @@ def check_command(args: argparse.Namespace) -> int:
             options = CheckOptions(selections[key], fix=args.fix or args.diff, unsafe_fixes=unsafe,
                                    write=not args.diff, max_file_size=max_size,
                                    rule_options=tuple(sorted(f.settings.rule_options, key=lambda kv: kv[0])))
-            tasks.append((str(f.path), f.language, options))
+            tasks.append((f.shown, f.language, options))
     except ConfigError as exc:
         print(f"notrig: error: {exc}", file=sys.stderr)
         return EXIT_ERROR

@@ -109,11 +109,12 @@ def _ancestors(directory: Path) -> list[Path]:
     return [start, *start.parents]
 
 
-def _config_in(directory: Path) -> Path | None:
+def _config_in(directory: Path | str) -> Path | None:
     for name in CONFIG_FILES:
-        path = directory / name
-        if not path.is_file():
+        # os.path, not pathlib: this runs for every directory a walk enters.
+        if not os.path.isfile(os.path.join(directory, name)):
             continue
+        path = Path(directory, name)
         if name == "pyproject.toml" and _notrig_table(path, _read_toml(path)) is None:
             continue  # a Python project's pyproject.toml that says nothing about notrig
         return path
@@ -337,7 +338,7 @@ class SettingsResolver:
     # `--config FILE` forces one file for everything; it is loaded (and validated) at once.
     cli_config: Path | None = None
     _forced: Settings | None = field(default=None, init=False, repr=False)
-    _by_directory: dict[Path, Settings] = field(default_factory=dict, init=False, repr=False)
+    _by_directory: dict[str, Settings] = field(default_factory=dict, init=False, repr=False)
     _by_file: dict[Path, Settings] = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -348,13 +349,16 @@ class SettingsResolver:
         """The Settings for a file (from its directory) or a directory (from itself)."""
         return self.for_directory(path if path.is_dir() else path.parent)
 
-    def for_directory(self, directory: Path) -> Settings:
+    def for_directory(self, directory: Path | str) -> Settings:
         if self._forced is not None:
             return self._forced
-        # Every directory passed on the way up shares the answer: cache them all.
-        visited: list[Path] = []
+        # Every directory passed on the way up shares the answer: cache them all. Strings, and
+        # the parents one by one: a walk asks for each directory it enters, and most stop at
+        # the first parent, which it asked about just before.
+        visited: list[str] = []
         settings = Settings()
-        for candidate in _ancestors(directory):
+        candidate = os.path.abspath(directory)  # lexical, as _ancestors
+        while True:
             cached = self._by_directory.get(candidate)
             if cached is not None:
                 settings = cached
@@ -364,6 +368,10 @@ class SettingsResolver:
             if found is not None:
                 settings = self._load(found)
                 break
+            parent = os.path.dirname(candidate)
+            if parent == candidate:
+                break
+            candidate = parent
         for candidate in visited:
             self._by_directory[candidate] = settings
         return settings
@@ -454,7 +462,7 @@ def compile_patterns(patterns: tuple[str, ...]) -> pathspec.GitIgnoreSpec:
     return pathspec.GitIgnoreSpec.from_lines(patterns)
 
 
-def per_file_ignored(settings: Settings, path: Path) -> frozenset[str]:
+def per_file_ignored(settings: Settings, path: Path | str) -> frozenset[str]:
     """The selectors `per-file-ignores` turns off for `path`.
 
     Patterns are gitignore-style, relative to the config's directory (or the working directory
@@ -493,7 +501,7 @@ def is_anchored(pattern: str) -> bool:
     return "/" in body
 
 
-def _relative_to(path: Path, root: Path | None) -> str | None:
+def _relative_to(path: Path | str, root: Path | None) -> str | None:
     """`path` relative to `root` (default: the working directory) with forward slashes, or
     None when it lies outside."""
     absolute = os.path.abspath(path)

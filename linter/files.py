@@ -37,9 +37,14 @@ from .languages import language_for_path, normalize_extension
 
 @dataclass(frozen=True)
 class SourceFile:
-    path: Path  # as the user would see it: relative to cwd when under it, else absolute
+    shown: str  # the path as the user would see it: relative to cwd when under it, else absolute
     language: str  # LANGUAGES key
     settings: Settings
+
+    @property
+    def path(self) -> Path:
+        # Built on demand: a Path per file costs a large tree's walk a fifth of its time.
+        return Path(self.shown)
 
 
 @dataclass(frozen=True)
@@ -224,7 +229,7 @@ class _Discovery:
         except OSError as error:
             yield DiscoveryError(Path(shown or os.curdir), _reason(error))
             return
-        parent_settings = self.resolver.for_directory(Path(os.path.dirname(absolute)))
+        parent_settings = self.resolver.for_directory(os.path.dirname(absolute))
         is_dir = stat.S_ISDIR(status.st_mode)
         if self.force_exclude and self._force_excluded(absolute, is_dir, parent_settings):
             return
@@ -240,7 +245,7 @@ class _Discovery:
         real = os.path.realpath(absolute)
         if real not in self.seen:
             self.seen.add(real)
-            yield SourceFile(Path(shown), language, parent_settings)
+            yield SourceFile(shown, language, parent_settings)
 
     def _walk(self, absolute: str, shown: str) -> Iterator[SourceFile | DiscoveryError]:
         top = self._top(absolute, shown)
@@ -295,7 +300,7 @@ class _Discovery:
         if real in self.seen:
             return None
         self.seen.add(real)
-        return SourceFile(Path(directory.child_shown(entry.name)), language, directory.settings)
+        return SourceFile(directory.child_shown(entry.name), language, directory.settings)
 
     def _pruned(self, directory: _Directory, name: str, *, is_dir: bool) -> bool:
         if _excluded(directory.excludes, name, is_dir):
@@ -307,7 +312,7 @@ class _Discovery:
     # Directories: the one named on the command line, and each one entered below it.
 
     def _top(self, absolute: str, shown: str) -> _Directory:
-        settings = self.resolver.for_directory(Path(absolute))
+        settings = self.resolver.for_directory(absolute)
         return _Directory(
             path=absolute,
             shown=shown,
@@ -319,7 +324,7 @@ class _Discovery:
 
     def _enter(self, parent: _Directory, name: str) -> _Directory:
         path = os.path.join(parent.path, name)
-        settings = self.resolver.for_directory(Path(path))
+        settings = self.resolver.for_directory(path)
         if settings == parent.settings:
             excludes = tuple(layer.enter(name) for layer in parent.excludes)
         else:

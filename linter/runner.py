@@ -9,6 +9,7 @@ Every failure is a message for that file; the run goes on.
 from __future__ import annotations
 
 import gc
+import itertools
 import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor
@@ -21,7 +22,7 @@ from typing import Iterable, Iterator, Sequence
 from tree_sitter import Tree
 
 from . import suppress
-from .cache import Cache, CachedAnalysis
+from .cache import Cache, CachedAnalysis, Index, Record, Signature, content_digest, signature
 from .config import DEFAULT_MAX_FILE_SIZE
 from .fixes import Fix, WriteError, apply_edits, choose, write_atomically
 from .languages import LANGUAGES, Language
@@ -52,6 +53,9 @@ class FileResult:
     warnings: list[str] = field(default_factory=list)
     error: str | None = None  # the file could not be read or written
     unsafe_fixes: bool = False  # whether unsafe fixes were on for this file (its config may say)
+    # For the cache's index (see cache.Record): what the next run may know about the file
+    # without reading it; None when there is nothing to record.
+    cache_record: Record | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -247,28 +251,52 @@ def check_file(path: str, language_name: str, options: CheckOptions, cache: Cach
     With a cache, a file whose bytes were checked before under the same rules is not checked
     again, except under --fix when that check found something (there is something to fix)."""
     result = FileResult(path, unsafe_fixes=options.unsafe_fixes)
+    status = _stat(path) if cache is not None else None  # before the read: see cache.Index
     raw = _read(path, options, result)
     if raw is None:
         return result
-    key = None
-    if cache is not None:
-        key, hit = _lookup(cache, path, language_name, options, raw)
-        if hit is not None:
-            return _restored(result, hit, raw)
+    if cache is None:
+        _check_bytes(raw, LANGUAGES[language_name], options, result)
+        return result
+    content = content_digest(raw)
+    key, hit = _lookup(cache, path, language_name, options, content)
+    if hit is not None:
+        _remember(result, status, content, key, hit)
+        return _restored(result, hit, raw)
     internal_errors = _check_bytes(raw, LANGUAGES[language_name], options, result)
-    if cache is not None and key is not None and _cacheable(result, options, internal_errors):
-        cache.store(key, CachedAnalysis(result.findings, result.warnings, parsed=result.source != b""))
+    if _cacheable(result, options, internal_errors):
+        analysis = CachedAnalysis(result.findings, result.warnings, parsed=result.source != b"")
+        cache.store(key.hex(), analysis)
+        if result.original is None:  # a file --fix rewrote has another stat now
+            _remember(result, status, content, key, analysis)
     return result
 
 
+def _stat(path: str) -> Signature | None:
+    try:
+        return signature(os.stat(path))
+    except OSError:
+        return None  # _read reports it
+
+
+def _remember(result: FileResult, status: Signature | None, content: bytes, key: bytes,
+              analysis: CachedAnalysis) -> None:
+    if status is not None:
+        quiet = not analysis.findings and not analysis.warnings
+        result.cache_record = (status, content, key if quiet else b"", analysis.parsed)
+
+
 def _lookup(cache: Cache, path: str, language_name: str, options: CheckOptions,
-            raw: bytes) -> tuple[str, CachedAnalysis | None]:
+            content: bytes) -> tuple[bytes, CachedAnalysis | None]:
     """The file's key, and its entry when it can stand for checking the file now."""
-    key = cache.key(path, language_name, options.enabled, raw, options.rule_options)
-    hit = cache.load(key)
+    key = cache.key_of(path, language_name, options.enabled, content, options.rule_options)
+    return key, _usable(cache.load(key.hex()), options)
+
+
+def _usable(hit: CachedAnalysis | None, options: CheckOptions) -> CachedAnalysis | None:
     if hit is not None and options.fix and hit.findings:
-        hit = None  # there is something to fix, which the cache cannot do
-    return key, hit
+        return None  # there is something to fix, which the cache cannot do
+    return hit
 
 
 def _read(path: str, options: CheckOptions, result: FileResult) -> bytes | None:
@@ -366,31 +394,68 @@ def _check_task(task: tuple[str, str, CheckOptions], cache: Cache | None = None)
     return result
 
 
-def cached_result(path: str, language_name: str, options: CheckOptions, cache: Cache) -> FileResult | None:
-    """The file's result from the cache, or None when it has to be checked."""
+def cached_result(path: str, language_name: str, options: CheckOptions, cache: Cache,
+                  index: Index) -> FileResult | None:
+    """The file's result from the cache, or None when it has to be checked.
+
+    A file the index knows unchanged is not read, unless its entry holds what a report needs
+    its text for; a clean one costs one stat."""
+    try:
+        status = os.stat(path)
+    except OSError:
+        return None  # let check_file report it, as it does without a cache
+    if status.st_size > options.max_file_size:
+        return None  # check_file says it is skipped
+    known = index.known(path, status)
+    if known is None:
+        return _read_and_look_up(path, language_name, options, cache, signature(status))
+    recorded, content, quiet, parsed = known
+    key = cache.key_of(path, language_name, options.enabled, content, options.rule_options)
+    if key == quiet:
+        hit: CachedAnalysis | None = CachedAnalysis(parsed=parsed)
+    else:
+        hit = _usable(cache.load(key.hex()), options)
+        if hit is None:
+            return None
+    result = FileResult(path, unsafe_fixes=options.unsafe_fixes)
+    _remember(result, recorded, content, key, hit)
+    if not hit.parsed:
+        return _restored(result, hit, b"")
+    raw = _read(path, options, FileResult(path))
+    # The result's text must be the bytes the entry was made from: a file changed since its
+    # stat (which moves its ctime) is checked again.
+    return None if raw is None or _stat(path) != recorded else _restored(result, hit, raw)
+
+
+def _read_and_look_up(path: str, language_name: str, options: CheckOptions, cache: Cache,
+                      status: Signature) -> FileResult | None:
     result = FileResult(path, unsafe_fixes=options.unsafe_fixes)
     raw = _read(path, options, result)
     if raw is None:
-        return None  # let check_file report it, as it does without a cache
-    _, hit = _lookup(cache, path, language_name, options, raw)
-    return None if hit is None else _restored(result, hit, raw)
+        return None
+    content = content_digest(raw)
+    key, hit = _lookup(cache, path, language_name, options, content)
+    if hit is None:
+        return None
+    _remember(result, status, content, key, hit)
+    return _restored(result, hit, raw)
 
 
 _PROBE = 64  # files looked up before deciding that the cache is cold
 
 
-def _serve_hits(tasks: Sequence[tuple[str, str, CheckOptions]],
-                cache: Cache) -> tuple[list[FileResult], Sequence[tuple[str, str, CheckOptions]]]:
+def _serve_hits(tasks: Sequence[tuple[str, str, CheckOptions]], cache: Cache,
+                index: Index) -> tuple[list[FileResult], Sequence[tuple[str, str, CheckOptions]]]:
     """The cache hits, served in this process, and the tasks left for the workers.
 
     When most of the first files miss, the cache is cold (a first run, a new selection): the
     lookups stop, and the workers look up the rest themselves rather than read every file twice."""
     hits: list[FileResult] = []
     misses: list[tuple[str, str, CheckOptions]] = []
-    for index, task in enumerate(tasks):
-        if index == _PROBE and len(misses) > _PROBE // 2:
-            return hits, [*misses, *tasks[index:]]
-        hit = cached_result(*task, cache)
+    for number, task in enumerate(tasks):
+        if number == _PROBE and len(misses) > _PROBE // 2:
+            return hits, [*misses, *tasks[number:]]
+        hit = cached_result(*task, cache, index)
         if hit is None:
             misses.append(task)
         else:
@@ -401,11 +466,22 @@ def _serve_hits(tasks: Sequence[tuple[str, str, CheckOptions]],
 def run(tasks: Sequence[tuple[str, str, CheckOptions]], jobs: int, cache: Cache | None = None) -> Iterator[FileResult]:
     """Check files, in parallel when there are enough of them to pay for the workers.
 
-    Cache hits are served here, before any worker starts: a hit costs a read and a hash, less
-    than sending the task to a worker and its result back."""
-    if cache is not None and jobs > 1 and len(tasks) >= 8:
-        hits, tasks = _serve_hits(tasks, cache)
-        yield from hits
+    Cache hits are served here, before any worker starts: a hit costs a stat (a read and a hash
+    when the index does not know the file), less than sending the task to a worker and its
+    result back. What the results teach the index is saved once they are all in."""
+    if cache is None:
+        yield from _checked(tasks, jobs, None)
+        return
+    index = cache.index()
+    hits, tasks = _serve_hits(tasks, cache, index)
+    for result in itertools.chain(hits, _checked(tasks, jobs, cache)):
+        if result.cache_record is not None:
+            index.learn(result.path, result.cache_record)
+        yield result
+    index.save()
+
+
+def _checked(tasks: Sequence[tuple[str, str, CheckOptions]], jobs: int, cache: Cache | None) -> Iterator[FileResult]:
     if jobs <= 1 or len(tasks) < 8:
         for task in tasks:
             yield _check_task(task, cache)
