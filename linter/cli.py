@@ -4,24 +4,26 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import difflib
 import importlib
-import json
 import os
 import sys
 from collections import Counter
 from pathlib import Path
-from typing import Sequence, TextIO
+from typing import TYPE_CHECKING, Sequence, TextIO
 
 from notrig import __version__
 
-from . import baseline
 from .cache import Cache, default_directory
 from .config import ConfigError, Settings, SettingsResolver, per_file_ignored, select_codes
 from .files import DiscoveryError, SourceFile, discover
-from .gitdiff import Base, GitError, changed_lines, resolve_base
 from .languages import LANGUAGES
 from .runner import DEFAULT_MAX_FILE_SIZE, CheckOptions, FileResult, known_rule_options, run
+
+if TYPE_CHECKING:
+    from .gitdiff import Base
+
+# Imported where used, not here: baselines (.baseline), --diff-base (.gitdiff), --diff (difflib)
+# and the JSON outputs are options, and `notrig check` would otherwise pay for them at start-up.
 
 EXIT_CLEAN, EXIT_FINDINGS, EXIT_ERROR = 0, 1, 2
 # The human formats print a summary after the findings; the others are read by programs.
@@ -172,6 +174,8 @@ def rule_command(args: argparse.Namespace, out: TextIO) -> int:
               else "notrig: error: give a rule code or --all", file=sys.stderr)
         return EXIT_ERROR
     if args.output_format == "json":
+        import json
+
         json.dump([{"code": r.code, "name": r.name, "summary": r.summary, "default": r.default_enabled,
                     "explanation": r.doc(), "measured": rewrites_of(r.code)} for r in rules], out, indent=2)
         out.write("\n")
@@ -204,9 +208,8 @@ def check_command(args: argparse.Namespace) -> int:
     # notifications, GitHub's ::error): a CI service must not show them as clean.
     unreachable: list[FileResult] = []
     try:
-        base = resolve_base(args.diff_base, Path.cwd()) if args.diff_base else None
-        baselined = baseline.load(args.baseline) if args.baseline else frozenset()
-    except (GitError, baseline.BaselineError) as exc:
+        base, baselined = _scope_inputs(args)
+    except _ScopeError as exc:
         print(f"notrig: error: {exc}", file=sys.stderr)
         return EXIT_ERROR
     try:
@@ -258,6 +261,8 @@ def check_command(args: argparse.Namespace) -> int:
     unsafe_any = any(t[2].unsafe_fixes for t in tasks)
     out = sys.stdout
     if args.write_baseline:
+        from . import baseline
+
         try:
             count = baseline.write(args.write_baseline, results)
         except baseline.BaselineError as exc:
@@ -268,7 +273,7 @@ def check_command(args: argparse.Namespace) -> int:
         return EXIT_ERROR if errors else EXIT_CLEAN
     try:
         results = _in_scope(results, args, base, baselined)
-    except GitError as exc:
+    except _ScopeError as exc:
         print(f"notrig: error: {exc}", file=sys.stderr)
         return EXIT_ERROR
     if args.diff:
@@ -312,16 +317,47 @@ def check_command(args: argparse.Namespace) -> int:
     return EXIT_CLEAN
 
 
+class _ScopeError(Exception):
+    """A git or baseline error, with its message."""
+
+
+def _scope_inputs(args: argparse.Namespace) -> tuple[Base | None, frozenset[str]]:
+    """The --diff-base revision and the --baseline's fingerprints; raises _ScopeError."""
+    base, baselined = None, frozenset[str]()
+    if args.diff_base:
+        from .gitdiff import GitError, resolve_base
+
+        try:
+            base = resolve_base(args.diff_base, Path.cwd())
+        except GitError as exc:
+            raise _ScopeError(str(exc)) from exc
+    if args.baseline:
+        from . import baseline
+
+        try:
+            baselined = baseline.load(args.baseline)
+        except baseline.BaselineError as exc:
+            raise _ScopeError(str(exc)) from exc
+    return base, baselined
+
+
 def _in_scope(results: list[FileResult], args: argparse.Namespace, base: Base | None,
               baselined: frozenset[str]) -> list[FileResult]:
     """The findings to report: on changed lines only with --diff-base, and not in the baseline.
     Both filter the report only; --fix has fixed whole files already."""
     if base is not None:
-        changed = changed_lines(base)
-        results = [dataclasses.replace(r, findings=[f for f in r.findings
-                                                    if changed.touches(r.path, f.location.row, f.end_location.row)])
-                   if r.findings else r for r in results]
+        from .gitdiff import GitError, changed_lines
+
+        try:
+            changed = changed_lines(base)
+            results = [dataclasses.replace(r, findings=[f for f in r.findings
+                                                        if changed.touches(r.path, f.location.row, f.end_location.row)])
+                       if r.findings else r for r in results]
+        except GitError as exc:
+            raise _ScopeError(str(exc)) from exc
     if args.baseline:
+        from . import baseline
+
         results, _ = baseline.without_baselined(results, args.baseline, baselined)
     return results
 
@@ -340,6 +376,8 @@ def _open_cache(directory: Path | None, resolver: SettingsResolver) -> Cache | N
 
 
 def _print_diffs(results: list[FileResult], out: TextIO) -> bool:
+    import difflib
+
     changed = False
     for r in results:
         if r.original is None:
@@ -373,6 +411,8 @@ def _print_statistics(results: list[FileResult], out: TextIO, unsafe: bool) -> N
 
 def _print_statistics_json(results: list[FileResult], out: TextIO) -> None:
     """ruff's JSON statistics: code, name, count, fixable, sorted by count."""
+    import json
+
     rows: dict[str, dict[str, object]] = {}
     for r in results:
         for f in r.findings:

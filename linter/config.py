@@ -17,11 +17,12 @@ from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
-from typing import Any
-
-import pathspec
+from typing import TYPE_CHECKING, Any
 
 from .languages import LANGUAGES, normalize_extension
+
+if TYPE_CHECKING:
+    import pathspec
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -459,6 +460,8 @@ def select_codes(
 @lru_cache(maxsize=1024)
 def compile_patterns(patterns: tuple[str, ...]) -> pathspec.GitIgnoreSpec:
     """Gitignore-style patterns compiled once per distinct tuple (configs repeat them per file)."""
+    import pathspec  # a tenth of start-up, and checking one named file compiles no pattern
+
     return pathspec.GitIgnoreSpec.from_lines(patterns)
 
 

@@ -21,8 +21,7 @@ from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
-
-import pathspec
+from typing import TYPE_CHECKING
 
 from .config import (
     ConfigError,
@@ -33,6 +32,9 @@ from .config import (
     language_problem,
 )
 from .languages import language_for_path, normalize_extension
+
+if TYPE_CHECKING:
+    import pathspec
 
 
 @dataclass(frozen=True)
@@ -94,11 +96,13 @@ class _Rules:
 
     @staticmethod
     def compile(base: str, lines: tuple[str, ...]) -> _Rules:
-        return _Rules(base, _active(compile_patterns(lines)))
+        return _Rules(base, _active(compile_patterns(lines)) if lines else ())
 
     @staticmethod
     def read(base: str, path: str) -> _Rules:
         """An ignore file's rules; raises OSError when it cannot be read."""
+        import pathspec  # as in config.compile_patterns: only a walk needs it
+
         with open(path, encoding="utf-8", errors="surrogateescape") as handle:
             spec = pathspec.GitIgnoreSpec.from_lines(handle.read().splitlines())
         return _Rules(base, _active(spec))
@@ -110,6 +114,8 @@ class _Rules:
 
 
 def _active(spec: pathspec.GitIgnoreSpec) -> tuple[pathspec.RegexPattern, ...]:
+    import pathspec
+
     # Comments and blank lines compile to patterns with no opinion (include None).
     return tuple(
         p for p in spec.patterns if isinstance(p, pathspec.RegexPattern) and p.include is not None

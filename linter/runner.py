@@ -10,10 +10,7 @@ from __future__ import annotations
 
 import gc
 import itertools
-import multiprocessing
 import os
-from concurrent.futures import ProcessPoolExecutor
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from functools import lru_cache, partial
 from pathlib import Path
@@ -486,6 +483,11 @@ def _checked(tasks: Sequence[tuple[str, str, CheckOptions]], jobs: int, cache: C
         for task in tasks:
             yield _check_task(task, cache)
         return
+    # Imported here: a run of a few files, or of cache hits only, starts no worker.
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
+
     context = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
     done = 0
     try:
@@ -502,6 +504,9 @@ def _checked(tasks: Sequence[tuple[str, str, CheckOptions]], jobs: int, cache: C
 
 
 def _isolated(task: tuple[str, str, CheckOptions], context: object, cache: Cache | None) -> FileResult:
+    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
+
     try:
         with ProcessPoolExecutor(max_workers=1, mp_context=context) as pool:  # type: ignore[arg-type]
             return pool.submit(_check_task, task, cache).result()
