@@ -253,3 +253,103 @@ def test_the_runner_gives_the_same_results_cold_warm_and_partly_warm(tmp_path: P
         path.write_text(path.read_text() + "float h(float x) { return sinf(asinf(x)); }\n")
     assert results(cache) == results(None)
     assert len(entries(tmp_path / "cache")) == 180
+
+
+# --- the index: unchanged files are neither read nor hashed ----------------------------------------
+
+
+@pytest.fixture
+def trusting(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Trust stats taken right after a write: the tests' files are all younger than RACY_NS."""
+    import notrig.linter.cache as cache_module
+
+    monkeypatch.setattr(cache_module, "RACY_NS", -10**18)
+
+
+def run_in_process(tree: Path, cache: Cache, *names: str) -> dict[str, object]:
+    from notrig.linter.runner import CheckOptions, run
+
+    tasks = [(str(tree / "src" / name), "c", CheckOptions(DEFAULT)) for name in names]
+    return {Path(r.path).name: (r.findings, r.warnings, r.error) for r in run(tasks, 1, cache)}
+
+
+def uncached(tree: Path, *names: str) -> dict[str, object]:
+    from notrig.linter.runner import CheckOptions, run
+
+    tasks = [(str(tree / "src" / name), "c", CheckOptions(DEFAULT)) for name in names]
+    return {Path(r.path).name: (r.findings, r.warnings, r.error) for r in run(tasks, 1, None)}
+
+
+def test_a_warm_run_serves_an_indexed_file_without_reading_it(tree: Path, trusting: None) -> None:
+    cache = Cache.open(tree / "cache")
+    names = ("smelly.c", "clean.c", "plain.h")
+    run_in_process(tree, cache, *names)
+    assert set(cache.index()._here) == {str(tree / "src" / n) for n in names}
+    # Swap plain.h's bytes for other ones behind the index's back, keeping its whole stat but
+    # ctime (which no call can set): the ctime alone must give the change away.
+    plain = tree / "src" / "plain.h"
+    status = plain.stat()
+    plain.write_text("float zz=cos(acos(q));\n")  # as long as "int add(int a, int b);\n"
+    os.utime(plain, ns=(status.st_atime_ns, status.st_mtime_ns))
+    assert (plain.stat().st_size, plain.stat().st_mtime_ns) == (status.st_size, status.st_mtime_ns)
+    assert run_in_process(tree, cache, *names) == uncached(tree, *names)
+    assert run_in_process(tree, cache, *names)["plain.h"][0]  # its new finding, from the index's run too
+
+
+def test_the_index_does_not_trust_a_file_changed_just_before_the_run(tree: Path) -> None:
+    from notrig.linter.cache import Index, signature
+
+    cache = Cache.open(tree / "cache")
+    run_in_process(tree, cache, "smelly.c", "clean.c")
+    assert cache.index()._here == {}  # both were written within RACY_NS of the run: not recorded
+    index = Index(str(tree / "index"), {})
+    old = tree / "src" / "clean.c"
+    record = (signature(old.stat()), b"\0" * 32, b"", False)
+    index.learn(str(old), record)
+    assert index.learned == {}
+    index.started_ns = old.stat().st_ctime_ns + 3 * 10**9  # a run starting seconds after the change
+    index.learn(str(old), record)
+    assert index.learned == {str(old): record}
+
+
+def test_a_deleted_file_a_new_file_and_a_changed_file(tree: Path, trusting: None) -> None:
+    cache = Cache.open(tree / "cache")
+    run_in_process(tree, cache, "smelly.c", "clean.c", "plain.h")
+    (tree / "src" / "smelly.c").unlink()
+    (tree / "src" / "new.c").write_text(SMELLY)
+    (tree / "src" / "clean.c").write_text(CLEAN + "float g(float x){ return sinf(asinf(x)); }\n")
+    names = ("smelly.c", "clean.c", "plain.h", "new.c")
+    got = run_in_process(tree, cache, *names)
+    assert got == uncached(tree, *names)
+    assert got["smelly.c"][2] and got["new.c"][0] and got["clean.c"][0]  # gone, found, found
+    assert str(tree / "src" / "new.c") in cache.index()._here
+
+
+@pytest.mark.parametrize("damage", [b"", b"\x00\xff garbage", b"\xe3\x02\x00\x00\x00",
+                                    __import__("marshal").dumps(("notrig index 2", {"x": {"a.c": 7}})),
+                                    __import__("marshal").dumps(["not", "a", "pair"])],
+                         ids=["empty", "garbage", "truncated", "bad-record", "other-shape"])
+def test_a_broken_index_is_an_empty_one(tree: Path, trusting: None, damage: bytes) -> None:
+    cache = Cache.open(tree / "cache")
+    names = ("smelly.c", "clean.c", "plain.h")
+    run_in_process(tree, cache, *names)
+    index = Path(cache.index().path)
+    assert index.is_file()
+    index.write_bytes(damage)
+    assert run_in_process(tree, cache, *names) == uncached(tree, *names)
+    assert set(cache.index()._here) == {str(tree / "src" / n) for n in names}  # rewritten
+
+
+def test_the_command_line_finds_a_change_the_index_cannot_see(tree: Path) -> None:
+    """End to end, with the real racy window: a file changed keeping its size and mtime."""
+    cache = tree / "cache"
+    first = run_json(tree, "--cache-dir", str(cache))
+    clean = tree / "src" / "clean.c"
+    status = clean.stat()
+    clean.write_text(CLEAN.replace("cosf(x)", "cosf(y)").replace("float x", "float y"))
+    os.utime(clean, ns=(status.st_atime_ns, status.st_mtime_ns))
+    assert clean.stat().st_size == status.st_size
+    assert run_json(tree, "--cache-dir", str(cache)) == run_json(tree, "--no-cache") == first
+    clean.write_text(CLEAN.replace("cosf(x)", "cosf(acosf(x))"))
+    out = json.loads(run_json(tree, "--cache-dir", str(cache))[1])
+    assert sum(1 for f in out if f["filename"].endswith("clean.c")) == 1
