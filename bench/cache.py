@@ -2,8 +2,8 @@
 
 Prints, side by side from one run, the median seconds of:
 
-    read            read every file's bytes, in this process (the floor: a warm run still reads
-                    every file, because entries are keyed by the file's content)
+    read            read every file's bytes, in this process (what a warm run would cost if it
+                    had to read every file; the cache's index lets it stat an unchanged one instead)
     discover        notrig's own discovery of the same paths, in this process (walk, excludes,
                     configuration): work a warm run does before it reads anything
     find+read       discover, then read every file found: the floor under a warm run, which must
