@@ -21,8 +21,7 @@ from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
-
-import pathspec
+from typing import TYPE_CHECKING
 
 from .config import (
     ConfigError,
@@ -34,12 +33,20 @@ from .config import (
 )
 from .languages import language_for_path, normalize_extension
 
+if TYPE_CHECKING:
+    import pathspec
+
 
 @dataclass(frozen=True)
 class SourceFile:
-    path: Path  # as the user would see it: relative to cwd when under it, else absolute
+    shown: str  # the path as the user would see it: relative to cwd when under it, else absolute
     language: str  # LANGUAGES key
     settings: Settings
+
+    @property
+    def path(self) -> Path:
+        # Built on demand: a Path per file costs a large tree's walk a fifth of its time.
+        return Path(self.shown)
 
 
 @dataclass(frozen=True)
@@ -89,11 +96,13 @@ class _Rules:
 
     @staticmethod
     def compile(base: str, lines: tuple[str, ...]) -> _Rules:
-        return _Rules(base, _active(compile_patterns(lines)))
+        return _Rules(base, _active(compile_patterns(lines)) if lines else ())
 
     @staticmethod
     def read(base: str, path: str) -> _Rules:
         """An ignore file's rules; raises OSError when it cannot be read."""
+        import pathspec  # as in config.compile_patterns: only a walk needs it
+
         with open(path, encoding="utf-8", errors="surrogateescape") as handle:
             spec = pathspec.GitIgnoreSpec.from_lines(handle.read().splitlines())
         return _Rules(base, _active(spec))
@@ -105,6 +114,8 @@ class _Rules:
 
 
 def _active(spec: pathspec.GitIgnoreSpec) -> tuple[pathspec.RegexPattern, ...]:
+    import pathspec
+
     # Comments and blank lines compile to patterns with no opinion (include None).
     return tuple(
         p for p in spec.patterns if isinstance(p, pathspec.RegexPattern) and p.include is not None
@@ -224,7 +235,7 @@ class _Discovery:
         except OSError as error:
             yield DiscoveryError(Path(shown or os.curdir), _reason(error))
             return
-        parent_settings = self.resolver.for_directory(Path(os.path.dirname(absolute)))
+        parent_settings = self.resolver.for_directory(os.path.dirname(absolute))
         is_dir = stat.S_ISDIR(status.st_mode)
         if self.force_exclude and self._force_excluded(absolute, is_dir, parent_settings):
             return
@@ -240,7 +251,7 @@ class _Discovery:
         real = os.path.realpath(absolute)
         if real not in self.seen:
             self.seen.add(real)
-            yield SourceFile(Path(shown), language, parent_settings)
+            yield SourceFile(shown, language, parent_settings)
 
     def _walk(self, absolute: str, shown: str) -> Iterator[SourceFile | DiscoveryError]:
         top = self._top(absolute, shown)
@@ -295,7 +306,7 @@ class _Discovery:
         if real in self.seen:
             return None
         self.seen.add(real)
-        return SourceFile(Path(directory.child_shown(entry.name)), language, directory.settings)
+        return SourceFile(directory.child_shown(entry.name), language, directory.settings)
 
     def _pruned(self, directory: _Directory, name: str, *, is_dir: bool) -> bool:
         if _excluded(directory.excludes, name, is_dir):
@@ -307,7 +318,7 @@ class _Discovery:
     # Directories: the one named on the command line, and each one entered below it.
 
     def _top(self, absolute: str, shown: str) -> _Directory:
-        settings = self.resolver.for_directory(Path(absolute))
+        settings = self.resolver.for_directory(absolute)
         return _Directory(
             path=absolute,
             shown=shown,
@@ -319,7 +330,7 @@ class _Discovery:
 
     def _enter(self, parent: _Directory, name: str) -> _Directory:
         path = os.path.join(parent.path, name)
-        settings = self.resolver.for_directory(Path(path))
+        settings = self.resolver.for_directory(path)
         if settings == parent.settings:
             excludes = tuple(layer.enter(name) for layer in parent.excludes)
         else:
