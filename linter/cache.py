@@ -1,7 +1,7 @@
 """The result cache: what checking a file's bytes found, so an unchanged file is not parsed again.
 
 An entry is keyed by a hash of everything the analysis of one file depends on: the engine (the
-notrig version, the source of the engine and the rules, the grammar versions), the file's
+notrig version, the engine's and the rules' sources and data, the installed grammars), the file's
 language, the enabled rules (per-file ignores and suppression codes are already folded into
 them), the path (warnings name it), and the SHA-256 of the file's bytes. A changed file,
 configuration or notrig gets a new key, so nothing is ever invalidated: stale entries just stop
@@ -41,13 +41,14 @@ cannot be read or decoded is a miss (an empty index), and the run rewrites it.
 from __future__ import annotations
 
 import hashlib
+import importlib.util
 import json
 import marshal
 import os
 import tempfile
 import time
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -93,20 +94,35 @@ def engine_fingerprint() -> str:
 
 
 def fingerprint(folders: list[Path]) -> str:
-    """The version, the grammar versions and every Python source under `folders`."""
-    from importlib import metadata  # slow to import, and only a run with a cache needs it
-
+    """The version, the grammars as installed, and every file under `folders`: the Python
+    sources, and the data the rules read (measured figures, studies, the reference library
+    their fixes paste)."""
     digest = hashlib.sha256(f"notrig {__version__} format {FORMAT}\n".encode())
     for name in _GRAMMARS:
-        try:
-            digest.update(f"{name} {metadata.version(name)}\n".encode())
-        except metadata.PackageNotFoundError:
-            digest.update(f"{name} ?\n".encode())
+        digest.update(_installed(name.replace("-", "_")).encode() + b"\n")
     for folder in folders:
-        for path in sorted(folder.rglob("*.py")):
+        for path in sorted(folder.rglob("*")):
+            if "__pycache__" in path.parts or not path.is_file():
+                continue
             digest.update(path.relative_to(folder).as_posix().encode() + b"\0")
             digest.update(path.read_bytes())
     return digest.hexdigest()
+
+
+def _installed(module: str) -> str:
+    """What identifies an installed package's build: the name, size and mtime of each of its
+    files. (importlib.metadata would give its version, but importing it costs a warm run more
+    than the rest of its start-up work together.)"""
+    spec = importlib.util.find_spec(module)
+    if spec is None or not spec.submodule_search_locations:
+        return f"{module} ?"
+    parts = [module]
+    for folder in spec.submodule_search_locations:
+        for entry in sorted(os.scandir(folder), key=lambda e: e.name):
+            if entry.is_file():
+                status = entry.stat()
+                parts.append(f"{entry.name}:{status.st_size}:{status.st_mtime_ns}")
+    return " ".join(parts)
 
 
 @dataclass(frozen=True)
@@ -227,7 +243,7 @@ class Index:
             records = {}  # absent, torn, or from another layout: every file is read once more
         return Index(path, records, started)
 
-    @property
+    @cached_property  # asked once per file
     def _here(self) -> dict[str, Record]:
         here = self.records.get(self.cwd)
         return here if isinstance(here, dict) else {}

@@ -31,7 +31,7 @@ from .config import (
     is_anchored,
     language_problem,
 )
-from .languages import language_for_path, normalize_extension
+from .languages import EXTENSIONS, normalize_extension
 
 if TYPE_CHECKING:
     import pathspec
@@ -160,10 +160,18 @@ class _Layer:
         live = [re.sub(r"\(\?P<\w+>", "(?:", r) for r in live]
         return re.compile("|".join(f"(?:{r})" for r in live)) if live else None
 
+    @property
+    def live(self) -> bool:
+        """Whether some pattern of this layer can still match an entry (a verdict can be other
+        than None)."""
+        return self._any is not None
+
     def verdict(self, name: str, is_dir: bool) -> bool | None:
         """True: the entry is ignored; False: re-included by a `!` pattern; None: no opinion."""
+        if self._any is None:
+            return None
         path = self._child(name) + ("/" if is_dir else "")
-        if self._any is None or self._any.search(path) is None:
+        if self._any.search(path) is None:
             return None
         patterns = self.rules.patterns
         for index in range(len(patterns) - 1, -1, -1):
@@ -212,8 +220,26 @@ class _Directory:
     excludes: tuple[_Layer, ...]  # the config's exclusions, then the command line's
     gitignores: tuple[_Layer, ...]  # info/exclude, then .gitignore files from the repo root down
 
+    # Joined by concatenation: os.path.join per entry costs a large tree's walk a tenth of its time.
+    @cached_property
+    def _shown_prefix(self) -> str:
+        return "" if not self.shown else self.shown if self.shown.endswith(os.sep) else self.shown + os.sep
+
+    @cached_property
+    def real_prefix(self) -> str:
+        return self.real if self.real.endswith(os.sep) else self.real + os.sep
+
     def child_shown(self, name: str) -> str:
-        return os.path.join(self.shown, name) if self.shown else name
+        return self._shown_prefix + name
+
+    # The layers with a pattern that can still match here; asked for each entry of the folder.
+    @cached_property
+    def live_excludes(self) -> tuple[_Layer, ...]:
+        return tuple(layer for layer in self.excludes if layer.live)
+
+    @cached_property
+    def live_gitignores(self) -> tuple[_Layer, ...]:
+        return tuple(layer for layer in self.gitignores if layer.live)
 
 
 @dataclass
@@ -301,7 +327,7 @@ class _Discovery:
         real = (
             os.path.realpath(entry.path)
             if entry.is_symlink()
-            else os.path.join(directory.real, entry.name)
+            else directory.real_prefix + entry.name
         )
         if real in self.seen:
             return None
@@ -309,10 +335,10 @@ class _Discovery:
         return SourceFile(directory.child_shown(entry.name), language, directory.settings)
 
     def _pruned(self, directory: _Directory, name: str, *, is_dir: bool) -> bool:
-        if _excluded(directory.excludes, name, is_dir):
+        if _excluded(directory.live_excludes, name, is_dir):
             return True
         return directory.settings.respect_gitignore and _gitignored(
-            directory.gitignores, name, is_dir
+            directory.live_gitignores, name, is_dir
         )
 
     # Directories: the one named on the command line, and each one entered below it.
@@ -392,12 +418,18 @@ class _Discovery:
     # Small lookups.
 
     def _language(self, name: str, settings: Settings) -> str | None:
-        extra = self._extension_maps.get(settings.extensions)
-        if extra is None:
+        # Runs for every entry of the tree: one dict lookup on the lowered extension, with the
+        # extension map of these settings merged once (os.path.splitext's rules: a name's
+        # leading dots start no extension).
+        languages = self._extension_maps.get(settings.extensions)
+        if languages is None:
             extra = {**settings.extension_map(), **self.cli_extensions}  # the command line wins
-            self._extension_maps[settings.extensions] = extra
-        language = language_for_path(name, extra)
-        return language.name if language else None
+            languages = {**EXTENSIONS, **extra}
+            self._extension_maps[settings.extensions] = languages
+        dot = name.rfind(".")
+        if dot <= 0 or name[:dot].strip(".") == "":
+            return None
+        return languages.get(name[dot:].lower())
 
     def _shown(self, absolute: str) -> str:
         if absolute == self.cwd:

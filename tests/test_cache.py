@@ -232,6 +232,20 @@ def test_the_engine_fingerprint_follows_the_rule_sources(tmp_path: Path) -> None
     assert fingerprint([tmp_path]) != before
 
 
+def test_the_engine_fingerprint_follows_the_data_the_rules_read(tmp_path: Path) -> None:
+    """NT401's messages quote rules/studies/loops.json and fixes paste rules/reference/: a
+    changed study or reference must not be hidden by results cached before it."""
+    (tmp_path / "rules" / "studies").mkdir(parents=True)
+    study = tmp_path / "rules" / "studies" / "loops.json"
+    study.write_text('{"drift": 4.6}\n')
+    (tmp_path / "rules" / "__pycache__").mkdir()
+    before = fingerprint([tmp_path])
+    (tmp_path / "rules" / "__pycache__" / "one.cpython-311.pyc").write_bytes(b"compiled")  # not an input
+    assert fingerprint([tmp_path]) == before
+    study.write_text('{"drift": 4.7}\n')
+    assert fingerprint([tmp_path]) != before
+
+
 def test_the_runner_gives_the_same_results_cold_warm_and_partly_warm(tmp_path: Path) -> None:
     from notrig.linter.runner import CheckOptions, run
 
