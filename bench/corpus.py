@@ -13,23 +13,41 @@ file, and without this the 3.8 MB of OpenSceneGraph would be in the tree but in 
 A package that is not installed is reported and skipped; nothing is installed. linux-source-6.1
 (the issue's large C tree) is reported the same way.
 
+First the prefilter levels (untimed by the launcher): how many files each byte test lets
+through to the parser, what the test alone costs (one process, bytes in memory), and how many
+findings it loses against every default rule run on every file with no prefilter at all:
+
+    every file            no prefilter
+    names trig            a trig name at the start of a word (the floor's; notrig's before issue 8)
+    calls trig            a call of a trig function (linter/prefilter.py's test, every name)
+    notrig                the calls each default rule needs (NT401: after a loop keyword)
+    notrig NT101          the calls NT101 needs (what --select NT101 parses)
+
 Modes, each run as a command from a small launcher process (so that ru_maxrss is the command's
 own peak, not a forked parent's high-water mark), interleaved round by round, medians shown:
 
     read                  read every file's bytes, one process
     parse x2              tree-sitter parse of every file, 2 processes
-    floor x2              prefilter+parse+query: byte prefilter on the trig names (notrig's own,
-                          for its default rules), parse only the files it passes, one
-                          `(call_expression)` query over each tree, 2 processes
+    floor x2              prefilter+parse+query, the issue's floor: parse only the files that
+                          name a trig function ("names trig"), one `(call_expression)` query over
+                          each tree, 2 processes
+    floor' x2             the same work on the files notrig's own prefilter passes: what notrig
+                          adds per parsed file is `every rule / floor'`
     notrig NT101          notrig check --no-cache --exit-zero -q --jobs 2 --select NT101 TREE
     notrig every rule     notrig check --no-cache --exit-zero -q --jobs 2 TREE
     notrig cached         the same with a warm --cache-dir (filled once before the rounds)
     ast-grep NT1          ast-grep scan -j 2 with bench/astgrep (NT101-NT104, callee name first)
 
+notrig's modules are compiled to bytecode first, as pip does when it installs a wheel (an
+editable checkout under PYTHONDONTWRITEBYTECODE=1 would compile them at every start).
+
 Figures: wall seconds, CPU seconds (user+sys of the command and its children), peak RSS (MiB,
-the largest single process), and ratios against the floor and against ast-grep. Also: how many
-files the prefilter passes, the matches ast-grep and notrig's NT1 find (one untimed run each),
-and the start-up of `notrig check` on one small file (median of 10).
+the largest single process), and ratios against the floor and against ast-grep; the issue's
+targets, each marked met or NOT met. Also: the matches ast-grep and notrig's NT1 find (one
+untimed run each), the start-up of `notrig check` on one small file (median of 10), and scaling:
+notrig with every rule on nested seeded random samples of 1, 10, 100 and 1000 files, the whole
+tree, and one 10 MB file made of the tree's files that call trig functions (--scaling-rounds,
+medians).
 
     .venv/bin/python bench/corpus.py [--tree DIR] [--rounds 5] [--jobs 2] [--no-boost] [--json PATH]
     .venv/bin/python bench/corpus.py --quick     # glm only, 1 round: a smoke run
@@ -333,7 +351,8 @@ def prefilter_levels(files: list[str], jobs: int) -> list[LevelFigures]:
 
 
 SCALING_COUNTS = (1, 10, 100, 1000)
-BIG_FILE_BYTES = 10_000_000  # under the default --max-file-size (10 MiB)
+BIG_FILE_BYTES = 10_000_000  # under the default --max-file-size (10 MiB); the last file may go over
+BIG_FILE_LIMIT = 2 * BIG_FILE_BYTES
 
 
 @dataclass
@@ -355,14 +374,16 @@ def scaling_points(tree: Path, files: list[str], tmp: str) -> list[tuple[ScalePo
               for n in SCALING_COUNTS if n < len(files)]
     points.append((ScalePoint("all files", len(files), sum(os.path.getsize(p) for p in files)), [str(tree)]))
     big = Path(tmp) / "big.cpp"
+    trig = [data for data in (Path(p).read_bytes() for p in order
+                              if p.endswith((".h", ".hpp", ".cpp", ".cc", ".cxx", ".hh", ".inl")))
+            if notrig_wants(data)]
     with open(big, "wb") as out:
-        for path in order:
-            data = Path(path).read_bytes()
-            if path.endswith((".h", ".hpp", ".cpp", ".cc", ".cxx", ".hh", ".inl")) and notrig_wants(data):
+        while trig and out.tell() < BIG_FILE_BYTES:  # round again when the tree has less
+            for data in trig:
                 out.write(data if data.endswith(b"\n") else data + b"\n")
                 if out.tell() >= BIG_FILE_BYTES:
                     break
-    size = big.stat().st_size  # 10 MB, or less on a tree that has less (--quick)
+    size = big.stat().st_size
     points.append((ScalePoint(f"one {size / MB:.1f} MB file", 1, size), [str(big)]))
     return points
 
@@ -374,10 +395,42 @@ def measure_scaling(tree: Path, files: list[str], jobs: int, rounds: int, tmp: s
     points = scaling_points(tree, files, tmp)
     for _ in range(rounds):
         for point, paths in points:
-            figures = launch([*notrig, "check", "--no-cache", "--exit-zero", "-q", "--jobs", str(jobs), *paths])
+            figures = launch([*notrig, "check", "--no-cache", "--exit-zero", "-q", "--jobs", str(jobs),
+                              "--max-file-size", str(BIG_FILE_LIMIT), *paths])
             point.walls.append(figures["wall"])
             point.peaks.append(figures["peak_kib"] / 1024)
     return [point for point, _ in points]
+
+
+# ---------------------------------------------------------------------------------- shaders
+
+
+SHADER_PACKAGES = ("glmark2-data", "kodi-visualization-shadertoy-data", "minetest-data", "libogre1.12.10")
+
+
+@dataclass
+class ShaderFigures:
+    files: int
+    bytes: int
+    walls: list[float] = field(default_factory=list)
+    findings: dict[str, int] = field(default_factory=dict)
+
+
+def measure_shaders(shaders: dict[str, list[str]], jobs: int, rounds: int) -> ShaderFigures | None:
+    """notrig with every rule on the installed shaders (their folders under /usr/share are
+    read where they lie): the time, and what it reports, by rule."""
+    notrig = notrig_command()
+    paths = [p for group in shaders.values() for p in group if language_for_path(p) is not None]
+    if notrig is None or not paths:
+        return None
+    figures = ShaderFigures(len(paths), sum(os.path.getsize(p) for p in paths))
+    command = [*notrig, "check", "--no-cache", "--exit-zero", "-q", "--jobs", str(jobs), *paths]
+    for _ in range(rounds):
+        figures.walls.append(launch(command)["wall"])
+    out = subprocess.run([*command[:-len(paths)], "--output-format", "json-lines", *paths],
+                         capture_output=True, text=True, check=False).stdout
+    figures.findings = dict(sorted(Counter(json.loads(line)["code"] for line in out.splitlines() if line.strip()).items()))
+    return figures
 
 
 # ---------------------------------------------------------------------------------- timing
@@ -444,6 +497,21 @@ def build_modes(tree: Path, list_file: str, jobs: int, cache_dir: str) -> list[M
         if mode.name.startswith("ast-grep") and sg is None:
             mode.problem = "ast-grep not installed (pip install '.[bench]')"
     return modes
+
+
+def compile_notrig() -> None:
+    """Compile notrig's modules to bytecode, as pip does when it installs a wheel: an editable
+    install in a checkout (where PYTHONDONTWRITEBYTECODE may be set) would otherwise compile
+    every module from source at each start, about 0.1 s that no installed notrig pays."""
+    import compileall
+
+    import notrig
+    import notrig.linter
+    import notrig.rules
+
+    for package in (notrig, notrig.linter, notrig.rules):
+        for folder in package.__path__:
+            compileall.compile_dir(folder, quiet=1)
 
 
 def startup(jobs: int, times: int = 10) -> float:
@@ -516,7 +584,7 @@ def report_scaling(points: list[ScalePoint]) -> list[dict[str, object]]:
 
 def report(infos: list[PackageTree], files: list[str], levels: list[LevelFigures], modes: list[Mode], start_s: float,
            found: Counter[str], matched: Counter[str], shaders: dict[str, list[str]], points: list[ScalePoint],
-           args: argparse.Namespace) -> dict[str, object]:
+           shader_figures: ShaderFigures | None, args: argparse.Namespace) -> dict[str, object]:
     print(f"tree: {args.tree}")
     for info in infos:
         if info.installed:
@@ -532,6 +600,13 @@ def report(infos: list[PackageTree], files: list[str], levels: list[LevelFigures
     shader_files = sum(map(len, shaders.values()))
     print(f"shader files under /usr/share ({', '.join(SHADER_GLOBS)}): {shader_files}"
           + "".join(f"\n  {owner or '(no package)'}: {len(paths)}" for owner, paths in sorted(shaders.items())))
+    missing = [p for p in SHADER_PACKAGES if not installed(p)]
+    if missing:
+        print(f"  not installed (apt-get install them for a larger shader corpus): {', '.join(missing)}")
+    if shader_figures is not None:
+        print(f"  notrig every rule on the {shader_figures.files} that it reads ({shader_figures.bytes / MB:.2f} MB): "
+              f"{statistics.median(shader_figures.walls):.3f} s (median of {len(shader_figures.walls)}); "
+              f"findings {shader_figures.findings}")
     print(f"cpus: {os.cpu_count()}, jobs: {args.jobs}, rounds: {args.rounds} (medians)")
     print()
     level_rows = report_levels(levels, len(files))
@@ -550,8 +625,26 @@ def report(infos: list[PackageTree], files: list[str], levels: list[LevelFigures
         print(f"{mode.name:18} {wall:8.3f} {cpu:8.3f} {peak:9.0f} {x_floor:8.2f} {x_sg:10.2f}")
     read = next(m for m in modes if m.name == "read").median("wall")
     cached = next(m for m in modes if m.name == "notrig cached").median("wall")
+    every = next(m for m in modes if m.name == "notrig every rule")
+    same_files = next(m for m in modes if m.name.startswith("floor'"))
     print(f"notrig cached / read: {ratio(cached, read):.2f}")
     print(f"start-up, `notrig check` on one small file: {start_s * 1000:.0f} ms (median of 10)")
+    print(f"floor' is the floor's work on the files notrig's prefilter passes: every rule / floor' = "
+          f"{ratio(every.median('wall'), same_files.median('wall')):.2f} (what the rules add per parsed file)")
+    print()
+    peak = max(m.median("peak_mib") for m in modes if m.name.startswith("notrig"))
+    targets = [
+        ("every rule within 1.3x of the floor", f"{ratio(every.median('wall'), floor.median('wall')):.2f}x",
+         ratio(every.median("wall"), floor.median("wall")) <= 1.3),
+        ("at least 3x faster than ast-grep", f"{ratio(sg.median('wall'), every.median('wall')):.2f}x",
+         ratio(sg.median("wall"), every.median("wall")) >= 3),
+        ("peak memory under 200 MB", f"{peak * MIB / MB:.0f} MB", peak * MIB < 200 * MB),
+        ("a cached re-run within 2x of reading", f"{ratio(cached, read):.2f}x", ratio(cached, read) <= 2),
+        ("start-up on one small file under 150 ms", f"{start_s * 1000:.0f} ms", start_s < 0.150),
+    ]
+    print("targets (issue 8):")
+    for what, figure, met in targets:
+        print(f"  {what:42} {figure:>8}  {'met' if met else 'NOT met'}")
     print()
     scaling_rows = report_scaling(points)
     nt1 = {code: n for code, n in sorted(found.items()) if code.startswith("NT1")}
@@ -561,8 +654,10 @@ def report(infos: list[PackageTree], files: list[str], levels: list[LevelFigures
             "levels": level_rows, "scaling": scaling_rows, "jobs": args.jobs, "rounds": args.rounds,
             "cpus": os.cpu_count(),
             "modes": rows, "cached_over_read": ratio(cached, read), "startup_s": start_s,
+            "targets": {what: {"figure": figure, "met": met} for what, figure, met in targets},
             "astgrep_matches": dict(matched), "notrig_findings": dict(found),
-            "shader_files": {owner: len(paths) for owner, paths in shaders.items()}}
+            "shader_files": {owner: len(paths) for owner, paths in shaders.items()},
+            "shaders": None if shader_figures is None else asdict(shader_figures)}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -590,6 +685,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("none of the packages is installed: the tree is empty")
     for path in files:  # warm the page cache, untimed
         read_all((path,))
+    compile_notrig()
     levels = [] if args.no_levels else prefilter_levels(files, args.jobs)
     with tempfile.TemporaryDirectory(prefix="notrig-corpus-") as tmp:
         list_file = os.path.join(tmp, "files.txt")
@@ -605,7 +701,9 @@ def main(argv: list[str] | None = None) -> int:
         start_s = startup(args.jobs)
         found, matched = notrig_findings(args.tree, args.jobs), astgrep_matches(args.tree, args.jobs)
         points = [] if args.no_scaling else measure_scaling(args.tree, files, args.jobs, args.scaling_rounds, tmp)
-    figures = report(infos, files, levels, modes, start_s, found, matched, shader_corpus(), points, args)
+    shaders = shader_corpus()
+    shader_figures = measure_shaders(shaders, args.jobs, args.rounds)
+    figures = report(infos, files, levels, modes, start_s, found, matched, shaders, points, shader_figures, args)
     if args.json:
         args.json.write_text(json.dumps(figures, indent=2, default=str) + "\n")
     return 0
