@@ -11,8 +11,8 @@ Reading and hashing every file would still cost a warm run more than the reads t
 the run also keeps an index (as ruff's and mypy's caches do): for each file, its stat signature
 (size, mtime, ctime, inode, device), the SHA-256 of its bytes, and the key of its entry when that
 entry reports nothing. A file whose stat matches its record is neither read nor hashed, and one
-with nothing to report costs no lookup of its entry either (nor a read, unless it was parsed:
-a parsed file's result carries its text). ctime is in the signature because `os.utime` (or `touch -r`)
+with nothing to report costs no lookup of its entry either, nor a read (only a result with
+findings carries the file's text). ctime is in the signature because `os.utime` (or `touch -r`)
 can put an mtime back but not a ctime. A file changed within a timestamp's granularity of being
 stat'ed would keep its signature (git's "racy" files): a record is kept only for a file whose
 mtime and ctime are both more than RACY_NS before the run began, since every stat of the run
@@ -25,11 +25,12 @@ since a file with findings has to be fixed, which the cache cannot do.
 Layout under the cache directory (`.notrig_cache` in the project root by default):
 
     CACHEDIR.TAG, .gitignore       so backup tools and git leave the directory alone
-    <version>/<kk>/<key>.clean     an empty file: nothing to report and nothing parsed (most files)
+    <version>/<kk>/<key>.clean     an empty file: nothing to report (most files)
     <version>/<kk>/<key>.json      anything else: findings with their fixes, warnings
     <version>/index                the index: one marshal'd dict, working directory -> path ->
                                    (signature, content SHA-256, key of its entry when that reports
-                                   nothing, whether the file was parsed)
+                                   nothing, whether the result carries the file's text, a short
+                                   hash of the key's parts other than the path and the bytes)
 
 Two runs may share the directory: a JSON entry and the index are written to a temporary file and
 renamed over their names, so a reader sees all of one or none of it; a clean entry has no
@@ -58,7 +59,7 @@ from .fixes import Applicability, DeadDeclaration, Edit, Fix
 from .rule import Finding, Location
 
 CACHE_DIR_NAME = ".notrig_cache"
-FORMAT = 2  # bump when the entry or index layout below changes
+FORMAT = 3  # bump when the entry or index layout below changes
 CACHEDIR_TAG = (
     "Signature: 8a477f597d28d172789f06886806bc55\n"
     "# This file is a cache directory tag created by notrig.\n"
@@ -74,7 +75,7 @@ class CachedAnalysis:
 
     findings: list[Finding] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
-    parsed: bool = False  # the file passed the prefilter: its result carries its source
+    parsed: bool = False  # the result carries the file's text (it has findings): restoring it reads the file
 
     @property
     def clean(self) -> bool:
@@ -101,11 +102,12 @@ def fingerprint(folders: list[Path]) -> str:
     for name in _GRAMMARS:
         digest.update(_installed(name.replace("-", "_")).encode() + b"\n")
     for folder in folders:
-        for path in sorted(folder.rglob("*")):
-            if "__pycache__" in path.parts or not path.is_file():
-                continue
-            digest.update(path.relative_to(folder).as_posix().encode() + b"\0")
-            digest.update(path.read_bytes())
+        for directory, subfolders, names in os.walk(folder):
+            subfolders[:] = sorted(d for d in subfolders if d != "__pycache__")  # compiled: not an input
+            relative = os.path.relpath(directory, folder)
+            for name in sorted(names):
+                with open(os.path.join(directory, name), "rb") as handle:
+                    digest.update(f"{relative}/{name}\0".encode() + handle.read())
     return digest.hexdigest()
 
 
@@ -152,6 +154,12 @@ class Cache:
         # NUL ends each part: no path, language or code contains one, so no two keys' parts blur.
         digest.update(path.encode("utf-8", "surrogateescape") + b"\0" + content)
         return digest.digest()
+
+    def selection(self, language: str, enabled: frozenset[str],
+                  rule_options: tuple[tuple[str, object], ...] = ()) -> bytes:
+        """A short hash of the key's parts other than the path and the bytes: a record made
+        under the same one and the same bytes has the same key."""
+        return _selection(self.engine, language, enabled, rule_options)
 
     def index(self) -> Index:
         """The index of this directory as earlier runs left it (empty when absent or broken)."""
@@ -209,8 +217,10 @@ _INDEX_MAGIC = f"notrig index {FORMAT}"
 
 Signature = tuple[int, int, int, int, int]
 # (signature, content SHA-256, key of its entry when that entry reports nothing (else b""),
-# whether that entry's file was parsed, so that its result carries its text)
-Record = tuple[Signature, bytes, bytes, bool]
+# whether the result carries the file's text, so that restoring it reads the file, and the
+# selection the key was made under: `Cache.selection`, so that an unchanged quiet file under the
+# same engine, language, rules and options needs no key hashed)
+Record = tuple[Signature, bytes, bytes, bool, bytes]
 
 
 def signature(status: os.stat_result) -> Signature:
@@ -255,8 +265,9 @@ class Index:
         if record is None:
             return None
         try:
-            recorded, content, quiet, parsed = record
-            if recorded != signature(status) or not isinstance(content, bytes) or not isinstance(quiet, bytes):
+            recorded, content, quiet, _parsed, selection = record
+            if recorded != signature(status) or not isinstance(content, bytes) or not isinstance(quiet, bytes) \
+                    or not isinstance(selection, bytes):
                 return None
         except (TypeError, ValueError):
             return None  # a record of another shape: read the file
@@ -282,6 +293,12 @@ class Index:
             _write_atomically(Path(self.path), marshal.dumps((_INDEX_MAGIC, records)))
         except (OSError, ValueError):
             pass
+
+
+@lru_cache(maxsize=256)
+def _selection(engine: str, language: str, enabled: frozenset[str],
+               rule_options: tuple[tuple[str, object], ...] = ()) -> bytes:
+    return _prefix(engine, language, enabled, rule_options).digest()[:8]
 
 
 @lru_cache(maxsize=256)

@@ -46,7 +46,7 @@ class FileResult:
     path: str
     findings: list[Finding] = field(default_factory=list)
     fixed: dict[str, int] = field(default_factory=dict)  # code -> fixes applied
-    source: bytes = b""  # the (fixed) text the findings refer to
+    source: bytes = b""  # the (fixed) text the findings refer to; b"" when none and nothing was fixed
     original: bytes | None = None  # `source` before the fixes (same encoding), set when they changed it
     warnings: list[str] = field(default_factory=list)
     error: str | None = None  # the file could not be read or written
@@ -251,14 +251,16 @@ def check_file(path: str, language_name: str, options: CheckOptions, cache: Cach
     content = content_digest(raw)
     key, hit = _lookup(cache, path, language_name, options, content)
     if hit is not None:
-        _remember(result, status, content, key, hit)
+        _remember(result, status, content, key, hit, cache.selection(language_name, options.enabled,
+                                                                     options.rule_options))
         return _restored(result, hit, raw)
     internal_errors = _check_bytes(raw, LANGUAGES[language_name], options, result)
     if _cacheable(result, options, internal_errors):
         analysis = CachedAnalysis(result.findings, result.warnings, parsed=result.source != b"")
         cache.store(key.hex(), analysis)
         if result.original is None:  # a file --fix rewrote has another stat now
-            _remember(result, status, content, key, analysis)
+            _remember(result, status, content, key, analysis,
+                      cache.selection(language_name, options.enabled, options.rule_options))
     return result
 
 
@@ -270,10 +272,10 @@ def _stat(path: str) -> Signature | None:
 
 
 def _remember(result: FileResult, status: Signature | None, content: bytes, key: bytes,
-              analysis: CachedAnalysis) -> None:
+              analysis: CachedAnalysis, selection: bytes) -> None:
     if status is not None:
         quiet = not analysis.findings and not analysis.warnings
-        result.cache_record = (status, content, key if quiet else b"", analysis.parsed)
+        result.cache_record = (status, content, key if quiet else b"", analysis.parsed, selection)
 
 
 def _lookup(cache: Cache, path: str, language_name: str, options: CheckOptions,
@@ -354,7 +356,10 @@ def _check_bytes(raw: bytes, language: Language, options: CheckOptions, result: 
         messages = [result.error] if result.error else []
         messages += analysis.internal_errors
         result.error = "; ".join([messages[0]] + [m.removeprefix(f"{path}: ") for m in messages[1:]])
-    result.source = src
+    if analysis.findings or result.original is not None:
+        # Only a report of findings or a diff reads the text: a parsed file found quiet sends
+        # none back from its worker, and its cache entry then needs no read to restore it.
+        result.source = src
     return analysis.internal_errors
 
 
@@ -399,16 +404,18 @@ def cached_result(path: str, language_name: str, options: CheckOptions, cache: C
     known = index.known(path, status)
     if known is None:
         return _read_and_look_up(path, language_name, options, cache, signature(status))
-    recorded, content, quiet, parsed = known
-    key = cache.key_of(path, language_name, options.enabled, content, options.rule_options)
-    if key == quiet:
+    recorded, content, quiet, parsed, selection = known
+    current = cache.selection(language_name, options.enabled, options.rule_options)
+    if quiet and selection == current:
+        key = quiet  # the same bytes under the same selection: the same key, unhashed
         hit: CachedAnalysis | None = CachedAnalysis(parsed=parsed)
     else:
-        hit = _usable(cache.load(key.hex()), options)
+        key = cache.key_of(path, language_name, options.enabled, content, options.rule_options)
+        hit = CachedAnalysis(parsed=parsed) if key == quiet else _usable(cache.load(key.hex()), options)
         if hit is None:
             return None
     result = FileResult(path, unsafe_fixes=options.unsafe_fixes)
-    _remember(result, recorded, content, key, hit)
+    _remember(result, recorded, content, key, hit, current)
     if not hit.parsed:
         return _restored(result, hit, b"")
     raw = _read(path, options, FileResult(path))
@@ -427,7 +434,7 @@ def _read_and_look_up(path: str, language_name: str, options: CheckOptions, cach
     key, hit = _lookup(cache, path, language_name, options, content)
     if hit is None:
         return None
-    _remember(result, status, content, key, hit)
+    _remember(result, status, content, key, hit, cache.selection(language_name, options.enabled, options.rule_options))
     return _restored(result, hit, raw)
 
 

@@ -310,6 +310,18 @@ def test_a_warm_run_serves_an_indexed_file_without_reading_it(tree: Path, trusti
     assert run_in_process(tree, cache, *names)["plain.h"][0]  # its new finding, from the index's run too
 
 
+def test_an_indexed_quiet_file_is_checked_again_under_another_selection(tree: Path, trusting: None) -> None:
+    """The index serves a quiet file unhashed only under the selection it was recorded under."""
+    from notrig.linter.runner import CheckOptions, run
+
+    cache = Cache.open(tree / "cache")
+    smelly = str(tree / "src" / "smelly.c")
+    [narrow] = run([(smelly, "c", CheckOptions(frozenset({"NT999"})))], 1, cache)  # no such rule: quiet
+    assert narrow.findings == [] and cache.index()._here[smelly][2] != b""  # recorded quiet
+    [wide] = run([(smelly, "c", CheckOptions(DEFAULT))], 1, cache)
+    assert wide.findings and wide.findings == uncached(tree, "smelly.c")["smelly.c"][0]
+
+
 def test_the_index_does_not_trust_a_file_changed_just_before_the_run(tree: Path) -> None:
     from notrig.linter.cache import Index, signature
 
@@ -318,7 +330,7 @@ def test_the_index_does_not_trust_a_file_changed_just_before_the_run(tree: Path)
     assert cache.index()._here == {}  # both were written within RACY_NS of the run: not recorded
     index = Index(str(tree / "index"), {})
     old = tree / "src" / "clean.c"
-    record = (signature(old.stat()), b"\0" * 32, b"", False)
+    record = (signature(old.stat()), b"\0" * 32, b"", False, b"\0" * 8)
     index.learn(str(old), record)
     assert index.learned == {}
     index.started_ns = old.stat().st_ctime_ns + 3 * 10**9  # a run starting seconds after the change
