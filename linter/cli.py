@@ -227,19 +227,22 @@ def check_command(args: argparse.Namespace) -> int:
             else:
                 files.append(item)
         tasks = []
-        selections: dict[tuple[int, frozenset[str]], frozenset[str]] = {}
+        # One CheckOptions per configuration and per-file-ignores outcome, not per file: most
+        # files of a tree share one, and a shared object is also pickled once per chunk of tasks.
+        per_selection: dict[tuple[int, frozenset[str]], CheckOptions] = {}
         for f in files:
             ignored = per_file_ignored(f.settings, f.shown)
             key = (id(f.settings), ignored)
-            if key not in selections:
+            options = per_selection.get(key)
+            if options is None:
                 enabled = select_codes(known, f.settings, cli_select=args.select, cli_ignore=args.ignore,
                                        cli_extend_select=args.extend_select, default_codes=defaults)
-                selections[key] = frozenset(c for c in enabled if not any(c.startswith(s) for s in ignored))
-            unsafe = args.unsafe_fixes if args.unsafe_fixes is not None else bool(f.settings.unsafe_fixes)
-            max_size = args.max_file_size or f.settings.max_file_size or DEFAULT_MAX_FILE_SIZE
-            options = CheckOptions(selections[key], fix=args.fix or args.diff, unsafe_fixes=unsafe,
-                                   write=not args.diff, max_file_size=max_size,
-                                   rule_options=tuple(sorted(f.settings.rule_options, key=lambda kv: kv[0])))
+                unsafe = args.unsafe_fixes if args.unsafe_fixes is not None else bool(f.settings.unsafe_fixes)
+                options = per_selection[key] = CheckOptions(
+                    frozenset(c for c in enabled if not any(c.startswith(s) for s in ignored)),
+                    fix=args.fix or args.diff, unsafe_fixes=unsafe, write=not args.diff,
+                    max_file_size=args.max_file_size or f.settings.max_file_size or DEFAULT_MAX_FILE_SIZE,
+                    rule_options=tuple(sorted(f.settings.rule_options, key=lambda kv: kv[0])))
             tasks.append((f.shown, f.language, options))
     except ConfigError as exc:
         print(f"notrig: error: {exc}", file=sys.stderr)
