@@ -10,8 +10,9 @@ A header without an extension (all of OpenSceneGraph's and OpenThreads' `osg/Qua
 `Eigen/Core`) is copied with `.h` appended: neither notrig nor ast-grep reads an extensionless
 file, and without this the 3.8 MB of OpenSceneGraph would be in the tree but in no figure.
 
-A package that is not installed is reported and skipped; nothing is installed. linux-source-6.1
-(the issue's large C tree) is reported the same way.
+A package that is not installed is reported and skipped; nothing is installed. `--linux`
+measures the issue's large C tree instead: the .c and .h files of the tarball linux-source-6.1
+installs, extracted once into its own tree (~/.cache/notrig-bench-linux).
 
 First the prefilter levels (untimed by the launcher): how many files each byte test lets
 through to the parser, what the test alone costs (one process, bytes in memory), and how many
@@ -51,6 +52,7 @@ medians).
 
     .venv/bin/python bench/corpus.py [--tree DIR] [--rounds 5] [--jobs 2] [--no-boost] [--json PATH]
     .venv/bin/python bench/corpus.py --quick     # glm only, 1 round: a smoke run
+    .venv/bin/python bench/corpus.py --linux     # linux-source-6.1's C tree
 """
 
 from __future__ import annotations
@@ -83,7 +85,10 @@ DEFAULT_TREE = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / 
 PACKAGES = ("libogre-1.12-dev", "libirrlicht-dev", "libopenscenegraph-dev", "libopenthreads-dev", "libbullet-dev",
             "libglm-dev", "libeigen3-dev", "libboost1.74-dev")
 BOOST = "libboost1.74-dev"
-ABSENT_ON_PURPOSE = ("linux-source-6.1",)  # in the issue; not a header package, only reported
+# The issue's large C tree: a source tarball, measured as a tree of its own (--linux).
+LINUX = "linux-source-6.1"
+LINUX_TARBALL = Path("/usr/src/linux-source-6.1.tar.xz")
+DEFAULT_LINUX_TREE = DEFAULT_TREE.with_name(DEFAULT_TREE.name + "-linux")
 QUICK_PACKAGES = ("libglm-dev",)
 SHADER_GLOBS = ("*.glsl", "*.frag", "*.vert", "*.comp", "*.geom", "*.hlsl", "*.hlsli", "*.fx")
 MIB = 2**20
@@ -168,6 +173,32 @@ def build_tree(tree: Path, packages: tuple[str, ...]) -> tuple[list[PackageTree]
     files = sorted(str(p) for name in wanted for p in (tree / name).rglob("*")
                    if p.is_file() and language_for_path(p) is not None)
     return infos, files
+
+
+def extract_linux(tree: Path) -> tuple[list[PackageTree], list[str]]:
+    """linux-source-6.1's C sources and headers, extracted once from the tarball the package
+    installs (a stamp of its size and mtime says when to extract again)."""
+    import tarfile
+
+    info = PackageTree(LINUX, installed(LINUX) and LINUX_TARBALL.is_file())
+    if not info.installed:
+        return [info], []
+    dest = tree / LINUX
+    stamp = tree / ".extracted"
+    status = LINUX_TARBALL.stat()
+    tag = f"{status.st_size}:{status.st_mtime_ns}"
+    if not (stamp.is_file() and stamp.read_text() == tag):
+        print(f"extracting {LINUX_TARBALL} into {dest} (once)", file=sys.stderr, flush=True)
+        shutil.rmtree(dest, ignore_errors=True)
+        dest.mkdir(parents=True)
+        with tarfile.open(LINUX_TARBALL) as tar:
+            members = [m for m in tar if m.isfile() and language_for_path(m.name) is not None]
+            tar.extractall(dest, members=members, filter="data")
+        stamp.write_text(tag)
+    files = sorted(str(p) for p in dest.rglob("*") if p.is_file() and language_for_path(p) is not None)
+    info.files = info.known_files = len(files)
+    info.bytes = info.known_bytes = sum(os.path.getsize(p) for p in files)
+    return [info], files
 
 
 def shader_corpus() -> dict[str, list[str]]:
@@ -593,8 +624,8 @@ def report(infos: list[PackageTree], files: list[str], levels: list[LevelFigures
                   f"{info.renamed} of them given `.h`)")
         else:
             print(f"  {info.name:24} not installed: skipped")
-    for name in ABSENT_ON_PURPOSE:
-        print(f"  {name:24} {'installed, not used' if installed(name) else 'not installed: skipped'}")
+    if not args.linux:
+        print(f"  {LINUX:24} {'installed: measured with --linux' if installed(LINUX) else 'not installed (--linux)'}")
     total = sum(os.path.getsize(p) for p in files)
     print(f"  measured: {len(files)} files, {total / MB:.1f} MB")
     shader_files = sum(map(len, shaders.values()))
@@ -665,7 +696,8 @@ def main(argv: list[str] | None = None) -> int:
     if argv[:1] == ["--worker"]:
         return worker(argv[1], argv[2], int(argv[3]))
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--tree", type=Path, default=DEFAULT_TREE, help=f"where the copy lives ({DEFAULT_TREE})")
+    parser.add_argument("--tree", type=Path, help=f"where the copy lives ({DEFAULT_TREE}; {DEFAULT_LINUX_TREE} with --linux)")
+    parser.add_argument("--linux", action="store_true", help=f"measure {LINUX}'s C tree instead of the headers")
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--no-boost", action="store_true", help=f"leave {BOOST} out")
@@ -680,9 +712,12 @@ def main(argv: list[str] | None = None) -> int:
     packages = QUICK_PACKAGES if args.quick else tuple(p for p in PACKAGES if not (args.no_boost and p == BOOST))
     if args.quick:
         args.rounds = args.scaling_rounds = 1
-    infos, files = build_tree(args.tree, packages)
+    if args.tree is None:
+        args.tree = DEFAULT_LINUX_TREE if args.linux else DEFAULT_TREE
+    infos, files = extract_linux(args.tree) if args.linux else build_tree(args.tree, packages)
     if not files:
-        parser.error("none of the packages is installed: the tree is empty")
+        parser.error(f"{LINUX} is not installed (apt-get install {LINUX})" if args.linux
+                     else "none of the packages is installed: the tree is empty")
     for path in files:  # warm the page cache, untimed
         read_all((path,))
     compile_notrig()
