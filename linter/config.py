@@ -24,11 +24,6 @@ from .languages import LANGUAGES, normalize_extension
 if TYPE_CHECKING:
     import pathspec
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - exercised only on 3.10
-    import tomli as tomllib
-
 
 CONFIG_FILES = ("notrig.toml", "pyproject.toml")  # in one directory, the first one present wins
 
@@ -123,6 +118,11 @@ def _config_in(directory: Path | str) -> Path | None:
 
 
 def _read_toml(path: Path) -> dict[str, Any]:
+    # Imported here: a tree with no configuration file never needs a TOML parser.
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover - exercised only on 3.10
+        import tomli as tomllib
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as error:

@@ -8,7 +8,6 @@ calls indexed by canonical name, the pattern matcher, the dataflow, and the fix 
 
 from __future__ import annotations
 
-import inspect
 import re
 from bisect import bisect_right
 from dataclasses import dataclass
@@ -68,6 +67,8 @@ class Rule:
 
     @classmethod
     def doc(cls) -> str:
+        import inspect  # heavy, and only `notrig rule` and the docs read a rule's text
+
         return inspect.cleandoc(cls.__doc__ or "")
 
 
