@@ -383,6 +383,7 @@ def prefilter_levels(files: list[str], jobs: int) -> list[LevelFigures]:
 
 SCALING_COUNTS = (1, 10, 100, 1000)
 BIG_FILE_BYTES = 10_000_000  # under the default --max-file-size (10 MiB); the last file may go over
+QUICK_BIG_FILE_BYTES = 1_000_000  # --quick (what the test suite runs): the same point, smaller
 BIG_FILE_LIMIT = 2 * BIG_FILE_BYTES
 
 
@@ -395,7 +396,8 @@ class ScalePoint:
     peaks: list[float] = field(default_factory=list)
 
 
-def scaling_points(tree: Path, files: list[str], tmp: str) -> list[tuple[ScalePoint, list[str]]]:
+def scaling_points(tree: Path, files: list[str], tmp: str,
+                   big_bytes: int = BIG_FILE_BYTES) -> list[tuple[ScalePoint, list[str]]]:
     """Nested random samples of the tree (seeded: the same files every run), the whole tree, and
     one 10 MB file made of the tree's files that call trig functions, one after another."""
     import random
@@ -409,21 +411,22 @@ def scaling_points(tree: Path, files: list[str], tmp: str) -> list[tuple[ScalePo
                               if p.endswith((".h", ".hpp", ".cpp", ".cc", ".cxx", ".hh", ".inl")))
             if notrig_wants(data)]
     with open(big, "wb") as out:
-        while trig and out.tell() < BIG_FILE_BYTES:  # round again when the tree has less
+        while trig and out.tell() < big_bytes:  # round again when the tree has less
             for data in trig:
                 out.write(data if data.endswith(b"\n") else data + b"\n")
-                if out.tell() >= BIG_FILE_BYTES:
+                if out.tell() >= big_bytes:
                     break
     size = big.stat().st_size
     points.append((ScalePoint(f"one {size / MB:.1f} MB file", 1, size), [str(big)]))
     return points
 
 
-def measure_scaling(tree: Path, files: list[str], jobs: int, rounds: int, tmp: str) -> list[ScalePoint]:
+def measure_scaling(tree: Path, files: list[str], jobs: int, rounds: int, tmp: str,
+                    big_bytes: int = BIG_FILE_BYTES) -> list[ScalePoint]:
     notrig = notrig_command()
     if notrig is None:
         return []
-    points = scaling_points(tree, files, tmp)
+    points = scaling_points(tree, files, tmp, big_bytes)
     for _ in range(rounds):
         for point, paths in points:
             figures = launch([*notrig, "check", "--no-cache", "--exit-zero", "-q", "--jobs", str(jobs),
@@ -735,7 +738,8 @@ def main(argv: list[str] | None = None) -> int:
                 timed(mode)
         start_s = startup(args.jobs)
         found, matched = notrig_findings(args.tree, args.jobs), astgrep_matches(args.tree, args.jobs)
-        points = [] if args.no_scaling else measure_scaling(args.tree, files, args.jobs, args.scaling_rounds, tmp)
+        big = QUICK_BIG_FILE_BYTES if args.quick else BIG_FILE_BYTES
+        points = [] if args.no_scaling else measure_scaling(args.tree, files, args.jobs, args.scaling_rounds, tmp, big)
     shaders = shader_corpus()
     shader_figures = measure_shaders(shaders, args.jobs, args.rounds)
     figures = report(infos, files, levels, modes, start_s, found, matched, shaders, points, shader_figures, args)
