@@ -46,6 +46,7 @@ import importlib.util
 import json
 import marshal
 import os
+import tempfile
 import time
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
@@ -318,8 +319,6 @@ def default_directory(project_root: Path) -> Path:
 
 
 def _write_atomically(path: Path, data: bytes) -> None:
-    import tempfile  # only a run that writes an entry or the index needs it
-
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as handle:

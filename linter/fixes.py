@@ -11,6 +11,7 @@ import enum
 import os
 import re
 import stat
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from bisect import bisect_left, insort
@@ -241,8 +242,6 @@ def write_atomically(path: Path, original: bytes, new: bytes) -> None:
     if not st.st_mode & 0o222 or not os.access(target, os.W_OK):
         raise WriteError("read-only file; not written")
     try:
-        import tempfile  # only a run that writes a fix needs it
-
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".notrig.tmp", dir=target.parent)
     except OSError as exc:
         raise WriteError(f"cannot write: {exc.strerror or exc}") from exc

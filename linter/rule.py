@@ -8,6 +8,7 @@ calls indexed by canonical name, the pattern matcher, the dataflow, and the fix 
 
 from __future__ import annotations
 
+import inspect
 import re
 from bisect import bisect_right
 from dataclasses import dataclass
@@ -67,8 +68,6 @@ class Rule:
 
     @classmethod
     def doc(cls) -> str:
-        import inspect  # heavy, and only `notrig rule` and the docs read a rule's text
-
         return inspect.cleandoc(cls.__doc__ or "")
 
 
