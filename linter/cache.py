@@ -29,8 +29,8 @@ Layout under the cache directory (`.notrig_cache` in the project root by default
     <version>/<kk>/<key>.json      anything else: findings with their fixes, warnings
     <version>/index                the index: one marshal'd dict, working directory -> path ->
                                    (signature, content SHA-256, key of its entry when that reports
-                                   nothing, whether the result carries the file's text, a short
-                                   hash of the key's parts other than the path and the bytes)
+                                   nothing, a short hash of the key's parts other than the path
+                                   and the bytes)
 
 Two runs may share the directory: a JSON entry and the index are written to a temporary file and
 renamed over their names, so a reader sees all of one or none of it; a clean entry has no
@@ -59,7 +59,7 @@ from .fixes import Applicability, DeadDeclaration, Edit, Fix
 from .rule import Finding, Location
 
 CACHE_DIR_NAME = ".notrig_cache"
-FORMAT = 3  # bump when the entry or index layout below changes
+FORMAT = 4  # bump when the entry or index layout below changes
 CACHEDIR_TAG = (
     "Signature: 8a477f597d28d172789f06886806bc55\n"
     "# This file is a cache directory tag created by notrig.\n"
@@ -75,11 +75,10 @@ class CachedAnalysis:
 
     findings: list[Finding] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
-    parsed: bool = False  # the result carries the file's text (it has findings): restoring it reads the file
 
     @property
     def clean(self) -> bool:
-        return not self.findings and not self.warnings and not self.parsed
+        return not self.findings and not self.warnings
 
 
 @lru_cache(maxsize=1)
@@ -216,11 +215,10 @@ MAX_RECORDS = 200_000
 _INDEX_MAGIC = f"notrig index {FORMAT}"
 
 Signature = tuple[int, int, int, int, int]
-# (signature, content SHA-256, key of its entry when that entry reports nothing (else b""),
-# whether the result carries the file's text, so that restoring it reads the file, and the
-# selection the key was made under: `Cache.selection`, so that an unchanged quiet file under the
+# (signature, content SHA-256, key of its entry when that entry reports nothing (else b""), and
+# the selection the key was made under: `Cache.selection`, so that an unchanged quiet file under the
 # same engine, language, rules and options needs no key hashed)
-Record = tuple[Signature, bytes, bytes, bool, bytes]
+Record = tuple[Signature, bytes, bytes, bytes]
 
 
 def signature(status: os.stat_result) -> Signature:
@@ -265,7 +263,7 @@ class Index:
         if record is None:
             return None
         try:
-            recorded, content, quiet, _parsed, selection = record
+            recorded, content, quiet, selection = record
             if recorded != signature(status) or not isinstance(content, bytes) or not isinstance(quiet, bytes) \
                     or not isinstance(selection, bytes):
                 return None
@@ -338,8 +336,7 @@ def _write_atomically(path: Path, data: bytes) -> None:
 
 
 def _encode(analysis: CachedAnalysis) -> dict[str, Any]:
-    return {"findings": [_finding(f) for f in analysis.findings], "warnings": analysis.warnings,
-            "parsed": analysis.parsed}
+    return {"findings": [_finding(f) for f in analysis.findings], "warnings": analysis.warnings}
 
 
 def _finding(f: Finding) -> list[Any]:
@@ -360,7 +357,7 @@ def _decode(data: dict[str, Any]) -> CachedAnalysis:
     warnings = data["warnings"]
     if not isinstance(warnings, list) or not all(isinstance(w, str) for w in warnings):
         raise TypeError("warnings")
-    return CachedAnalysis([_finding_from(f) for f in data["findings"]], warnings, bool(data["parsed"]))
+    return CachedAnalysis([_finding_from(f) for f in data["findings"]], warnings)
 
 
 def _finding_from(item: list[Any]) -> Finding:

@@ -256,7 +256,7 @@ def check_file(path: str, language_name: str, options: CheckOptions, cache: Cach
         return _restored(result, hit, raw)
     internal_errors = _check_bytes(raw, LANGUAGES[language_name], options, result)
     if _cacheable(result, options, internal_errors):
-        analysis = CachedAnalysis(result.findings, result.warnings, parsed=result.source != b"")
+        analysis = CachedAnalysis(result.findings, result.warnings)
         cache.store(key.hex(), analysis)
         if result.original is None:  # a file --fix rewrote has another stat now
             _remember(result, status, content, key, analysis,
@@ -275,7 +275,7 @@ def _remember(result: FileResult, status: Signature | None, content: bytes, key:
               analysis: CachedAnalysis, selection: bytes) -> None:
     if status is not None:
         quiet = not analysis.findings and not analysis.warnings
-        result.cache_record = (status, content, key if quiet else b"", analysis.parsed, selection)
+        result.cache_record = (status, content, key if quiet else b"", selection)
 
 
 def _lookup(cache: Cache, path: str, language_name: str, options: CheckOptions,
@@ -378,7 +378,7 @@ def _cacheable(result: FileResult, options: CheckOptions, internal_errors: list[
 def _restored(result: FileResult, hit: CachedAnalysis, raw: bytes) -> FileResult:
     result.findings = list(hit.findings)
     result.warnings = list(hit.warnings)
-    if hit.parsed:
+    if hit.findings:  # only a result with findings carries the file's text (see _check_bytes)
         result.source = detect_encoding(raw).decode(raw)
     return result
 
@@ -404,19 +404,19 @@ def cached_result(path: str, language_name: str, options: CheckOptions, cache: C
     known = index.known(path, status)
     if known is None:
         return _read_and_look_up(path, language_name, options, cache, signature(status))
-    recorded, content, quiet, parsed, selection = known
+    recorded, content, quiet, selection = known
     current = cache.selection(language_name, options.enabled, options.rule_options)
     if quiet and selection == current:
         key = quiet  # the same bytes under the same selection: the same key, unhashed
-        hit: CachedAnalysis | None = CachedAnalysis(parsed=parsed)
+        hit: CachedAnalysis | None = CachedAnalysis()
     else:
         key = cache.key_of(path, language_name, options.enabled, content, options.rule_options)
-        hit = CachedAnalysis(parsed=parsed) if key == quiet else _usable(cache.load(key.hex()), options)
+        hit = CachedAnalysis() if key == quiet else _usable(cache.load(key.hex()), options)
         if hit is None:
             return None
     result = FileResult(path, unsafe_fixes=options.unsafe_fixes)
     _remember(result, recorded, content, key, hit, current)
-    if not hit.parsed:
+    if not hit.findings:
         return _restored(result, hit, b"")
     raw = _read(path, options, FileResult(path))
     # The result's text must be the bytes the entry was made from: a file changed since its

@@ -28,6 +28,7 @@ from notrig.linter.fixes import (
 )
 from notrig.linter.rule import FileContext, Finding, Rule
 from notrig.linter.syntax import (
+    VALUE_TYPE,
     binary_operator,
     callee,
     is_pure,
@@ -49,9 +50,7 @@ _INT_TYPE = re.compile(r"\b(?:int|unsigned|signed|long|short|char|uint|u?int\d+_
 _FLOAT_CAST = re.compile(r"^(?:float|double|long double|half)$")
 _STATIC_FLOAT = re.compile(r"^static_cast<\s*(?:float|double|long double)\s*>$")
 _DOUBLE_NAMES = re.compile(r"^M_\w+$")  # <math.h>'s constants are double
-# Vector types (GLSL, HLSL, Metal, CUDA, glm, Eigen) and swizzles of several components.
-_VECTOR_TYPE = re.compile(r"^(?:\w+::)*(?:[bdiu]?vec[234]|(?:float|double|half|int|uint|min16float)[234]"
-                          r"|make_(?:float|double)[234]|Vector[234][fd]?|Array[234]?[fd]?)\b")
+# Swizzles of several components (a vector-valued phase).
 _SWIZZLE = re.compile(r"^(?:[xyzw]{2,4}|[rgba]{2,4}|[stpq]{2,4})$")
 
 
@@ -688,11 +687,12 @@ class LoopPhaseTrig(Rule):
     # -- message -----------------------------------------------------------------------------
 
     def _vector_valued(self, group: _Group, node: Node, depth: int = 0) -> bool:
-        """Whether the phase may be a vector: it builds one (`vec3(...)`, `float2(...)`), takes a
+        """Whether the phase may be a vector (or any value type of several components, syntax's
+        VALUE_TYPE): it builds one (`vec3(...)`, `float2(...)`), takes a
         swizzle of two or more components, or reads a variable of a vector type, directly or
         through the loop's locals."""
         for sub in iter_descendants(node):
-            if sub.type == "call_expression" and _VECTOR_TYPE.match(text(sub.child_by_field_name("function") or sub)):
+            if sub.type == "call_expression" and VALUE_TYPE.match(text(sub.child_by_field_name("function") or sub)):
                 return True
             if sub.type == "field_expression" and _SWIZZLE.match(text(sub.child_by_field_name("field") or sub)):
                 return True
@@ -701,7 +701,7 @@ class LoopPhaseTrig(Rule):
             var = group.analysis.facts.resolve(sub) or group.analysis.facts.file.globals.get(text(sub))
             if var is None:
                 continue
-            if _VECTOR_TYPE.match(re.sub(r"\b(?:const|constexpr|static|uniform|in|highp|mediump|lowp)\b", "",
+            if VALUE_TYPE.match(re.sub(r"\b(?:const|constexpr|static|uniform|in|highp|mediump|lowp)\b", "",
                                          var.type_text).strip()):
                 return True
             value = group.analysis.see_local(sub)

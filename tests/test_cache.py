@@ -114,8 +114,8 @@ def test_a_changed_configuration_is_checked_again(tree: Path) -> None:
 
 
 @pytest.mark.parametrize("damage", [b"", b"{\"findings\": [[\"NT1", b"[1, 2]", b"\x00\xff garbage",
-                                    b'{"findings": [[1, 2, 3, 4, 5, 6, 7, 8]], "warnings": [], "parsed": true}',
-                                    b'{"findings": [], "warnings": [7], "parsed": false}'],
+                                    b'{"findings": [[1, 2, 3, 4, 5, 6, 7, 8]], "warnings": []}',
+                                    b'{"findings": [], "warnings": [7]}'],
                          ids=["empty", "torn", "other-shape", "garbage", "bad-finding", "bad-warning"])
 def test_a_broken_entry_is_a_miss_and_is_rewritten(tree: Path, damage: bytes) -> None:
     cache = tree / "cache"
@@ -205,7 +205,7 @@ def test_entries_round_trip_every_fixture_finding() -> None:
         assert language is not None
         src = path.read_bytes() + b"\n/* \xff\xfe not UTF-8 */ float z(float q){ return cos(acos(q)); }\n"
         findings = analyze(src, LANGUAGES[language.name], DEFAULT | {"NT900"}, str(path)).findings
-        analysis = CachedAnalysis(findings, [f"{path}: a warning \udcff"], parsed=True)
+        analysis = CachedAnalysis(findings, [f"{path}: a warning \udcff"])
         assert _decode(json.loads(json.dumps(_encode(analysis)))) == analysis, path
         total += len(findings)
     assert total > 50  # the fixtures are full of findings with fixes
@@ -330,7 +330,7 @@ def test_the_index_does_not_trust_a_file_changed_just_before_the_run(tree: Path)
     assert cache.index()._here == {}  # both were written within RACY_NS of the run: not recorded
     index = Index(str(tree / "index"), {})
     old = tree / "src" / "clean.c"
-    record = (signature(old.stat()), b"\0" * 32, b"", False, b"\0" * 8)
+    record = (signature(old.stat()), b"\0" * 32, b"", b"\0" * 8)
     index.learn(str(old), record)
     assert index.learned == {}
     index.started_ns = old.stat().st_ctime_ns + 3 * 10**9  # a run starting seconds after the change
