@@ -274,8 +274,7 @@ def _stat(path: str) -> Signature | None:
 def _remember(result: FileResult, status: Signature | None, content: bytes, key: bytes,
               analysis: CachedAnalysis, selection: bytes) -> None:
     if status is not None:
-        quiet = not analysis.findings and not analysis.warnings
-        result.cache_record = (status, content, key if quiet else b"", selection)
+        result.cache_record = (status, content, key if analysis.clean else b"", selection)
 
 
 def _lookup(cache: Cache, path: str, language_name: str, options: CheckOptions,
