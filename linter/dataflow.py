@@ -636,6 +636,25 @@ class FunctionFacts:
         """The arguments (and receiver) a call may write."""
         return self._written_arguments(call)
 
+    def unseen_writer(self, site: Node) -> Node | None:
+        """The call whose argument `site` (a write site: an identifier) is counted as written
+        only because the call's signature is not in view (`obj.set(j, v)`, `f(j)` in C++: a
+        non-const reference parameter is possible, not known); None for any other write (an
+        assignment, `++`, `&j`, an `out` parameter the file or a built-in declares)."""
+        node = site
+        while node.parent is not None and node.parent.type == "parenthesized_expression":
+            node = node.parent
+        args = node.parent
+        if args is None or args.type != "argument_list" or args.parent is None or args.parent.type != "call_expression":
+            return None
+        call = args.parent
+        name = self.file.callee(call).raw.split("::")[-1]
+        if name in self.file.dialect.out_builtins or name in self.file.writing_params:
+            return None
+        if not any(a.id == node.id for a in self._written_arguments(call)):
+            return None
+        return call
+
     def call_is_pure(self, call: Node) -> bool:
         """Whether a call cannot change anything the function reads: a pure built-in or library
         function, a value type's constructor, a conversion."""

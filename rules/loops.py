@@ -18,11 +18,12 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import ClassVar, cast
 
-from notrig.linter.dataflow import FunctionFacts, Loop, Variable
+from notrig.linter.dataflow import FunctionFacts, Loop, SeenThrough, Variable, lvalue_base
 from notrig.linter.fixes import (
     Applicability,
     DeadDeclaration,
     Edit,
+    dead_definitions,
     Fix,
     whole_lines,
     declaration_removal,
@@ -119,6 +120,8 @@ class Induction:
     position: int  # byte offset of the advancing statement in the body (in_update: end of body)
     start: Node | None = None  # the `for` counter's initial value
     delta_value: float | None = None
+    # Calls that receive it without a signature in view, taken to leave it unchanged.
+    assumed: tuple[tuple[Node, Variable], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -192,6 +195,39 @@ def float_typedefs(ctx: FileContext) -> dict[str, str]:
     return ctx.shared("loops.float_typedefs", scan)
 
 
+def dependent_typedefs(ctx: FileContext) -> frozenset[str]:
+    """The file's typedefs and aliases of a dependent type (`typedef typename Derived::Scalar
+    Scalar;`, `using Real = typename T::value_type;`): generic code's name for its scalar."""
+
+    def scan() -> frozenset[str]:
+        found: set[str] = set()
+        for node in nodes_of_types(ctx.tree.language, ctx.root, frozenset({"type_definition", "alias_declaration"})):
+            base = node.child_by_field_name("type")
+            if base is None or base.type != "dependent_type" and not (base.type == "type_descriptor" and base.named_children
+                                                                     and base.named_children[0].type == "dependent_type"):
+                continue
+            names = node.children_by_field_name("declarator") if node.type == "type_definition" else \
+                [n for n in (node.child_by_field_name("name"),) if n is not None]
+            found.update(text(n) for n in names if n.type in ("type_identifier", "identifier"))
+        return frozenset(found)
+
+    return ctx.shared("loops.dependent_typedefs", scan)
+
+
+def template_parameters(node: Node) -> set[str]:
+    """The type parameters of the templates around `node` (`T` in `template <typename T>`)."""
+    found: set[str] = set()
+    parent = node.parent
+    while parent is not None:
+        if parent.type == "template_declaration":
+            params = parent.child_by_field_name("parameters")
+            for param in params.named_children if params is not None else ():
+                if param.type in ("type_parameter_declaration", "optional_type_parameter_declaration"):
+                    found.update(text(c) for c in param.named_children if c.type == "type_identifier")
+        parent = parent.parent
+    return found
+
+
 def _paren(code: str) -> str:
     return code if _ATOM.match(code) else f"({code})"
 
@@ -259,13 +295,22 @@ class _Analysis:
 
     # -- induction variables -------------------------------------------------------------
 
-    def _writes_in(self, var: Variable, region: Node, skip: tuple[Node | None, ...] = ()) -> int:
+    def _writes_in(self, var: Variable, region: Node, skip: tuple[Node | None, ...] = (),
+                   assumed: list[tuple[Node, Variable]] | None = None) -> int:
+        """How many times `var` is written in `region` outside `skip`; with `assumed`, a call
+        that receives it without a signature in view (`obj.set(j, v)`) is taken to leave it
+        unchanged, and noted there."""
         count = 0
         for node, v in self.facts.write_sites:
             if v is not var or not (region.start_byte <= node.start_byte < region.end_byte):
                 continue
             if any(s is not None and s.start_byte <= node.start_byte < s.end_byte for s in skip):
                 continue
+            if assumed is not None:
+                call = self.facts.unseen_writer(node)
+                if call is not None:
+                    assumed.append((call, var))
+                    continue
             count += 1
         return count
 
@@ -313,14 +358,24 @@ class _Analysis:
             return
         if loop.node.type == "for_statement":
             update = loop.node.child_by_field_name("update")
-            found = self._advance(update) if update is not None else None
-            if found is not None:
+            init = loop.node.child_by_field_name("initializer")
+            # `++i, a += da`: each part of a comma expression advances its own variable.
+            for part in _comma_parts(update) if update is not None else []:
+                found = self._advance(part)
+                if found is None:
+                    continue
                 ident, delta, value = found
                 var = self.facts.resolve(ident)
-                init = loop.node.child_by_field_name("initializer")
-                if var is not None and self._writes_in(var, loop.node, (init, update)) == 0:
+                if var is None or id(var) in self.inductions or self._writes_in(var, cast(Node, update)) != 1:
+                    continue
+                assumed: list[tuple[Node, Variable]] = []
+                if self._writes_in(var, loop.node, (init, update), assumed) == 0:
                     start = loop.start if loop.counter == var.name else None
-                    self.inductions[id(var)] = Induction(var, delta, True, body.end_byte, start, value)
+                    if start is None and init is not None and init.start_byte <= var.node.start_byte < init.end_byte:
+                        start = var.value  # `for (int i = 0, a = 0; ...; ++i, a += da)`
+                        if start is None:
+                            continue
+                    self.inductions[id(var)] = Induction(var, delta, True, body.end_byte, start, value, tuple(assumed))
         if body.type != "compound_statement":
             return
         for stmt in body.named_children:
@@ -343,8 +398,9 @@ class _Analysis:
                     continue
             elif loop.node.start_byte <= var.node.start_byte < loop.node.end_byte:
                 continue
-            if self._writes_in(var, loop.node, (init,) if start is not None else ()) == 1:
-                self.inductions[id(var)] = Induction(var, delta, False, stmt.start_byte, start, value)
+            noted: list[tuple[Node, Variable]] = []
+            if self._writes_in(var, loop.node, (init,) if start is not None else (), noted) == 1:
+                self.inductions[id(var)] = Induction(var, delta, False, stmt.start_byte, start, value, tuple(noted))
 
     # -- affine expressions --------------------------------------------------------------
 
@@ -360,11 +416,9 @@ class _Analysis:
                 return Affine(None, None, text(node))
             if id(var) in self.inductions:
                 return Affine(var, "1", None, self.one_of(var.type_text))
-            if self._inside(var):
+            if self._inside(var) or self.facts.written_within(var, self.loop.node):
                 value = self.see_local(node)
                 return self.affine(value) if value is not None else None
-            if self.facts.written_within(var, self.loop.node):
-                return None
             return Affine(None, None, text(node))
         if kind == "number_literal":
             return Affine(None, None, text(node))
@@ -393,13 +447,17 @@ class _Analysis:
             assert function_node is not None  # a call_expression always has its function (the grammar requires it)
             function = " ".join(text(function_node).split())
             static = re.match(r"^static_cast\s*<\s*(.+?)\s*>$", function)
-            floating = self.floating_type(static.group(1) if static else info.raw)
+            target = static.group(1) if static else info.raw
+            floating = self.floating_type(target)
+            one = self.one_of(floating) if floating is not None else None
+            if floating is None and len(info.args) == 1 and self.generic_scalar(target, node):
+                floating, one = target, f"{target}(1)"  # `T(j)`: generic code's scalar type
             if len(info.args) == 1 and floating is not None:
                 # The conversion stays on the parts, so integer parts still compute in floating point.
                 inner = self.affine(info.args[0])
                 if inner is not None and inner.var is None:
                     return Affine(None, None, self.render(node))
-                return _cast(inner, lambda c: f"{function}({c})", self.one_of(floating))
+                return _cast(inner, lambda c: f"{function}({c})", one)
             return self._invariant(node)
         if kind == "binary_expression":
             return self._binary(node)
@@ -411,6 +469,8 @@ class _Analysis:
         is written between the declaration and the use (an induction variable advanced by
         the `for` update is not)."""
         var = self.facts.resolve(ident)
+        if var is not None and not self._inside(var) and id(var) not in self.inductions:
+            return self._see_assigned(ident, var)
         if var is None or not self._inside(var) or var.kind != "local" or var.value is None:
             return None
         if var.written or var.is_static or not self.is_pure(var.value):
@@ -429,6 +489,29 @@ class _Analysis:
                 if v is read and var.node.start_byte <= node.start_byte < ident.start_byte:
                     return None
         return var.value
+
+    def _see_assigned(self, ident: Node, var: Variable) -> Node | None:
+        """For a variable declared before the loop: the value of `v = value;`, a statement of the
+        loop's body ahead of `ident` (so it runs every iteration before the read), when it is
+        the one definition reaching `ident` and what it reads still holds there."""
+        body = self.loop.body
+        if body is None or not self.facts.written_within(var, self.loop.node):
+            return None
+        seen = self.facts.see_through(ident)
+        if seen is None or seen.unstable or len(seen.definitions) != 1:
+            return None
+        statement = seen.assignment
+        if statement is None or statement.parent is None or statement.parent.id != body.id or \
+                statement.end_byte > ident.start_byte or not self.is_pure(seen.value):
+            return None
+        return seen.value
+
+    def assigned(self, ident: Node) -> SeenThrough | None:
+        """What `_see_assigned` looked through, for the fix to remove the assignment it frees."""
+        var = self.facts.resolve(ident)
+        if var is None or self._inside(var) or id(var) in self.inductions or self._see_assigned(ident, var) is None:
+            return None
+        return self.facts.see_through(ident)
 
     def _invariant(self, node: Node) -> Affine | None:
         if self.facts.invariant_in(node, self.loop.node):
@@ -474,7 +557,8 @@ class _Analysis:
         return Affine(left.var, _div(left.coef, divisor, one), _div(left.offset, divisor), None)
 
     def is_pure(self, node: Node) -> bool:
-        """`syntax.is_pure`, with the file's floating typedefs used as casts (`Float(i)`) pure too."""
+        """`syntax.is_pure`, with conversions to the file's floating typedefs (`Float(i)`) and to
+        generic code's scalar type (`T(i)`) pure too."""
         if is_pure(node, self.ctx.dialect):
             return True
         for sub in iter_descendants(node):
@@ -483,7 +567,7 @@ class _Analysis:
             if sub.type != "call_expression":
                 continue
             info = callee(sub, self.ctx.dialect)
-            if len(info.args) == 1 and self.floating_type(info.raw) is not None:
+            if len(info.args) == 1 and (self.floating_type(info.raw) is not None or self.generic_scalar(info.raw, sub)):
                 continue
             if info.name is None or info.name not in PURE:
                 if not (info.constructor or VALUE_TYPE.match(info.raw) or info.raw == "static_cast"):
@@ -497,6 +581,14 @@ class _Analysis:
         if _FLOAT_CAST.match(name):
             return name
         return float_typedefs(self.ctx).get(name)
+
+    def generic_scalar(self, name: str, at: Node) -> bool:
+        """Whether `name` is the scalar type of generic code: a type parameter of a template
+        around `at`, or a typedef of a dependent type (`typedef typename D::Scalar Scalar;`).
+        A conversion of the counter to it (`T(j)`) is taken as the conversion to the type the
+        phase computes in, as a cast to `float` is."""
+        name = " ".join(name.split())
+        return name in template_parameters(at) or name in dependent_typedefs(self.ctx)
 
     def one_of(self, type_text: str) -> str | None:
         """The literal 1 of a floating type as this language writes it; None for other types."""
@@ -519,7 +611,7 @@ class _Analysis:
         node = strip_parens(node)
         if node.type == "identifier":
             var = self.facts.resolve(node) or self.facts.file.globals.get(text(node))
-            if var is not None and self._inside(var) and id(var) not in self.inductions:
+            if var is not None and id(var) not in self.inductions:
                 value = self.see_local(node)
                 if value is not None:
                     return self.is_integer(value)
@@ -557,12 +649,14 @@ class _Analysis:
             replacement = None
             if var is not None and id(var) in substitute:
                 replacement = substitute[id(var)]
-            elif var is not None and self._inside(var) and id(var) not in self.inductions:
+            elif var is not None and id(var) not in self.inductions:
                 value = self.see_local(sub)
                 if value is not None:
                     replacement = _paren(self.render(value, substitute))
             if replacement is None:
                 continue
+            if sub.parent is not None and sub.parent.type == "argument_list" and sub.parent.named_child_count == 1:
+                replacement = _bare(replacement)  # `Float(i + 1)`, not `Float((i + 1))`
             out.append(src[pos:sub.start_byte].decode("utf-8", "surrogateescape"))
             out.append(replacement)
             pos = sub.end_byte
@@ -718,8 +812,10 @@ class LoopPhaseTrig(Rule):
     phases that do not move with the loop (`sin(time)`) or move with data (`sin(data[i])`),
     on steps that vary, on a counter the body also writes, on an advance under a condition,
     on loops a `continue` or `goto` could leave before the rotation at the end of the body,
-    and on a sin/cos whose value a nested loop consumes (its cost is already spread over the
-    inner loop, as for the step of a DFT's inner loop).
+    and on a sin/cos whose value steers a recurrence of a nested loop (its state, or its step,
+    `x = c * x - s * y`, as in notrig's own fix of a DFT's inner loop): its cost is already
+    spread over the inner loop. A value a nested loop merely reads, sums or stores (the radius
+    of a sphere's ring, for each point of the ring) is reported.
 
     The recurrence pays off with a single sin or cos per iteration too, and from a handful of
     iterations on (both measured, below): `loop-min-iterations` is there for the short fixed
@@ -832,8 +928,12 @@ class LoopPhaseTrig(Rule):
         return None
 
     def _amortized(self, ctx: FileContext, facts: FunctionFacts, call: Node, loop: Loop) -> bool:
-        """Whether the value is consumed by a loop nested in `loop`: one call per run of the
-        inner loop (the step of a DFT's inner loop) costs little against the inner loop."""
+        """Whether the value steers a recurrence of a loop nested in `loop`: it is that loop's
+        state (written there too: the seed of a rotation) or goes into the update of a variable
+        the nested loop carries (`x = c * x - s * y`: the step of a rotation). One call per run
+        of that loop is then what its recurrence costs (what notrig's own fix of a DFT's inner
+        loop leaves). A value the nested loop merely reads, sums or stores (a ring's radius for
+        each of its points) does not count."""
         target = self._target(call)
         var = _variable_at(facts, target)
         if var is None:
@@ -843,7 +943,10 @@ class LoopPhaseTrig(Rule):
                 continue
             if inner.node.start_byte <= call.start_byte < inner.node.end_byte:
                 continue
-            if any(inner.node.start_byte <= r.start_byte < inner.node.end_byte for r in var.reads):
+            if facts.written_within(var, inner.node):
+                return True
+            if any(inner.node.start_byte <= r.start_byte < inner.node.end_byte and _feeds_carried(facts, r, inner.node)
+                   for r in var.reads):
                 return True
         return False
 
@@ -916,7 +1019,7 @@ class LoopPhaseTrig(Rule):
                 declared = " ".join(var.type_text.split())
                 if "long double" in declared or float_typedefs(analysis.ctx).get(declared) == "long double":
                     return True
-                value = analysis.see_local(sub) if analysis._inside(var) else None
+                value = analysis.see_local(sub) if id(var) not in analysis.inductions else None
                 if value is not None and depth < 8 and self._reads_long_double(analysis, value, depth + 1):
                     return True
         return False
@@ -953,7 +1056,7 @@ class LoopPhaseTrig(Rule):
                 var = analysis.facts.resolve(sub) or analysis.facts.file.globals.get(text(sub))
                 if var is None:
                     continue
-                if analysis._inside(var) and id(var) not in analysis.inductions:
+                if id(var) not in analysis.inductions:
                     value = analysis.see_local(sub)
                     if value is not None and self._computes_in_double(ctx, analysis, value):
                         return True
@@ -1083,7 +1186,7 @@ class LoopPhaseTrig(Rule):
                 hoist = f"{ftype} {names['step_cos']} = {cos_}({step}), {names['step_sin']} = {sin_}({step});"
                 return Fix(Applicability.UNSAFE, "Rotate (sin, cos) by the fixed step once per iteration, re-seeding "
                            f"every {every} in an outer loop", (ctx.insert_before_statement(loop.node, hoist), blocks),
-                           (), _REASON)
+                           (), self._reason(group))
         if first is None:
             lit = self._literal(ctx, precision)
             seed = f"{ftype} {names['sin']} = {lit('0')}, {names['cos']} = {lit('1')};"
@@ -1098,7 +1201,8 @@ class LoopPhaseTrig(Rule):
         block = self._update(names, ftype, every, f"{sin_}({_bare(nxt)})", f"{cos_}({_bare(nxt)})")
         edits.append(append_to_block(ctx.src, body, block))
         dead = self._dead_locals(ctx, group)
-        return Fix(Applicability.UNSAFE, "Rotate (sin, cos) by the fixed step once per iteration", tuple(edits), tuple(dead), _REASON)
+        return Fix(Applicability.UNSAFE, "Rotate (sin, cos) by the fixed step once per iteration", tuple(edits), tuple(dead),
+                   self._reason(group))
 
     def _blocks(self, ctx: FileContext, group: _Group, names: dict[str, str], ftype: str, every: int,
                 sin_: str, cos_: str) -> Edit | None:
@@ -1146,6 +1250,18 @@ class LoopPhaseTrig(Rule):
                  f"{ind1}}}",
                  f"{ind0}}}"]
         return Edit(node.start_byte, node.end_byte, "\n".join(lines))
+
+    @staticmethod
+    def _reason(group: _Group) -> str:
+        """Why the fix is unsafe: the drift, and what it takes on trust (a call that receives the
+        counter without a signature in view is taken to leave it unchanged)."""
+        assumed = group.induction.assumed
+        if not assumed:
+            return _REASON
+        calls = sorted({" ".join(text(call.child_by_field_name("function") or call).split()) for call, _ in assumed})
+        name = group.induction.variable.name
+        return (_REASON + f"; it also takes {', '.join(f'`{c}`' for c in calls)}, whose signature is not in view, "
+                f"not to write `{name}` through a reference")
 
     @staticmethod
     def _breaks(body: Node, loop: Node) -> bool:
@@ -1238,8 +1354,10 @@ class LoopPhaseTrig(Rule):
             return analysis.render_phase(group.phase, {key: begin}), phase
         nxt = analysis.render_phase(group.phase, {key: advanced})  # the `for` update runs after the body
         start, loop = induction.start, analysis.loop.node
-        if start is None and loop.child_by_field_name("initializer") is None:
-            return analysis.render_phase(group.phase), nxt  # `for (; i < n; ++i)`: i holds its start
+        init = loop.child_by_field_name("initializer")
+        if start is None and (init is None or analysis._writes_in(induction.variable, init) == 0):
+            # `for (; i < n; ++i)`, `for (i = 0; ...; ++i, a += da)`: the variable holds its start.
+            return analysis.render_phase(group.phase), nxt
         if start is None or not analysis.facts.invariant_in(start, loop) and number_value(start) is None:
             return "the counter's start is not known before the loop"
         if number_value(start) == 0:
@@ -1261,9 +1379,15 @@ class LoopPhaseTrig(Rule):
                 if sub.type != "identifier":
                     continue
                 var = analysis.facts.resolve(sub)
-                if var is None or not analysis._inside(var) or id(var) in analysis.inductions:
+                if var is None or id(var) in analysis.inductions:
                     continue
-                if analysis.see_local(sub) is None:
+                seen = analysis.assigned(sub) if not analysis._inside(var) else None
+                if seen is not None:
+                    # `angle = 2 * pi * i / n;` in the body of a variable declared before the loop:
+                    # the assignment, and the declaration once nothing else reads or assigns it.
+                    dead.extend(d for d in dead_definitions(seen, ctx.src, ctx.dialect) if d not in dead)
+                    continue
+                if not analysis._inside(var) or analysis.see_local(sub) is None:
                     continue
                 removal = _removal(analysis, var)
                 if removal is not None and removal not in dead:
@@ -1317,12 +1441,44 @@ def _bare(code: str) -> str:
     return code[1:-1]
 
 
+def _comma_parts(node: Node) -> list[Node]:
+    """The expressions of a comma expression, in order (the expression itself otherwise)."""
+    node = strip_parens(node)
+    if node.type != "comma_expression":
+        return [node]
+    left, right = node.child_by_field_name("left"), node.child_by_field_name("right")
+    return (_comma_parts(left) if left is not None else []) + (_comma_parts(right) if right is not None else [])
+
+
 def _condition(loop: Loop) -> Node | None:
     """A loop's condition as an expression: C++ grammars wrap a while's in a condition_clause."""
     cond = loop.condition
     if cond is not None and cond.type == "condition_clause":
         cond = cond.child_by_field_name("value") or (cond.named_children[0] if cond.named_children else None)
     return strip_parens(cond) if cond is not None else None
+
+
+def _feeds_carried(facts: FunctionFacts, read: Node, loop: Node) -> bool:
+    """Whether `read` is part of a recurrence `loop` carries: the value stored into a variable
+    declared outside it that also reads that variable (`x = c * x - s * y`), or scales it
+    (`x *= c`). Summing (`re += c * v[n]`) or filling (`v[i] = r * c`) is not one."""
+    node = read
+    while node.parent is not None and node.parent.type not in ("assignment_expression", "init_declarator") \
+            and not node.parent.type.endswith("statement"):
+        node = node.parent
+    parent = node.parent
+    if parent is None or parent.type != "assignment_expression":
+        return False  # a declaration inside the loop starts afresh each iteration
+    left, operator = parent.child_by_field_name("left"), parent.child_by_field_name("operator")
+    if left is None or operator is None or left.id == node.id:
+        return False
+    base = lvalue_base(left)
+    var = facts.resolve(base) if base is not None else None
+    if base is None or var is None or loop.start_byte <= var.node.start_byte < loop.end_byte:
+        return False
+    if text(operator) != "=":
+        return text(operator) in ("*=", "/=")
+    return any(sub.type == "identifier" and facts.resolve(sub) is var for sub in iter_descendants(node))
 
 
 def _variable_at(facts: FunctionFacts, ident: Node | None) -> Variable | None:
