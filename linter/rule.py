@@ -182,6 +182,7 @@ class FileContext:
         # Rules ask about the same calls again and again: each call's callee is worked out once.
         self._callees: dict[int, Callee] = {}
         self._calls: dict[frozenset[str | None], list[Node]] = {}
+        self._led: dict[frozenset[str], list[Node]] = {}  # calls_led_by
         # The project's functions: those of the run and the configuration (`summaries`), then
         # those this file defines (`local`: summarized on first use).
         given = list(summaries)
@@ -270,6 +271,26 @@ class FileContext:
                     nodes.extend(n for n in group if self.callee(n).name in wanted)
             nodes.sort(key=lambda n: n.start_byte)
             self._calls[wanted] = nodes
+        return iter(nodes)
+
+    def calls_led_by(self, *heads: str) -> Iterator[Node]:
+        """Calls whose meaning is an expression led by one of the canonical functions `heads`
+        without being a plain call of it (a project's `Cos(x)` computing cos(x * pi / 180)):
+        `calls` leaves them out, their canonical name being None. In source order."""
+        wanted = frozenset(heads)
+        nodes = self._led.get(wanted)
+        if nodes is None:
+            nodes = []
+            project = {name.split("::")[-1] for name, (entry, _) in self.project.items() if entry.head in wanted}
+            for tail, group in self._calls_by_tail.items():
+                word = tail.decode("utf-8", "surrogateescape")
+                if word in project or _tail_may_be(word, self.dialect, wanted):
+                    for n in group:
+                        info = self.callee(n)
+                        if info.name is None and info.entry is not None and info.entry.head in wanted:
+                            nodes.append(n)
+            nodes.sort(key=lambda n: n.start_byte)
+            self._led[wanted] = nodes
         return iter(nodes)
 
     def match(self, pattern: str, node: Node, impure: bool = False) -> Match | None:

@@ -29,6 +29,7 @@ from notrig.linter.fixes import (
     declaration_removal,
 )
 from notrig.linter.edits import append_to_block, fresh_names, indent_at
+from notrig.linter.knowledge import Function
 from notrig.linter.rule import FileContext, Finding, Rule
 from notrig.linter.syntax import (
     PURE,
@@ -226,6 +227,32 @@ def template_parameters(node: Node) -> set[str]:
                     found.update(text(c) for c in param.named_children if c.type == "type_identifier")
         parent = parent.parent
     return found
+
+
+_SCALE_TEXT = re.compile(r"(?:\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+|pi|[*/()])*")
+
+
+def linear_meaning(expands: str) -> bool:
+    """Whether a meaning over one argument is that argument scaled by a constant: `$0`,
+    `$0 * pi / 180`, `radians($0)` (a unit conversion, an angle type's constructor). Applied
+    to the parts of an affine phase, it keeps the phase affine: f(a*i + b) = f(a)*i + f(b)."""
+    e = expands.replace(" ", "")
+    e = re.sub(r"\bradians\(", "(pi/180)*(", e)
+    e = re.sub(r"\bdegrees\(", "(180/pi)*(", e)
+    if e.count("$0") != 1 or _SCALE_TEXT.fullmatch(e.replace("$0", "")) is None:
+        return False
+    try:  # only digits, pi and * / ( ) are left: evaluate it at a few points
+        values = [eval(e.replace("$0", f"({x})").replace("pi", repr(math.pi)), {"__builtins__": {}}) for x in (1.0, 2.0, -3.0)]
+    except (SyntaxError, ZeroDivisionError, TypeError):
+        return False
+    return values[0] != 0 and all(math.isclose(v, x * values[0]) for v, x in zip(values, (1.0, 2.0, -3.0)))
+
+
+def _led_meaning(expands: str) -> str | None:
+    """`sin` or `cos` when a meaning is sin/cos of its argument scaled by a constant
+    (`cos($0 * pi / 180)`: a wrapper taking degrees), else None."""
+    m = re.fullmatch(r"\s*(sin|cos)\s*\((.*)\)\s*", expands)
+    return m.group(1) if m is not None and linear_meaning(m.group(2)) else None
 
 
 def _paren(code: str) -> str:
@@ -458,6 +485,14 @@ class _Analysis:
                 if inner is not None and inner.var is None:
                     return Affine(None, None, self.render(node))
                 return _cast(inner, lambda c: f"{function}({c})", one)
+            if self._linear_call(node):
+                # `DEG2RAD(i * 20)`, `Radian(i * step)`: a constant scale, kept on the parts.
+                known = self.ctx.callee(node)
+                inner = self.affine(known.args[0])
+                if inner is None or inner.var is None:
+                    return inner if inner is None else Affine(None, None, self.render(node))
+                return Affine(inner.var, None if inner.coef is None else f"{function}({inner.coef})",
+                              None if inner.offset is None else f"{function}({inner.offset})")
             return self._invariant(node)
         if kind == "binary_expression":
             return self._binary(node)
@@ -567,7 +602,8 @@ class _Analysis:
             if sub.type != "call_expression":
                 continue
             info = callee(sub, self.ctx.dialect)
-            if len(info.args) == 1 and (self.floating_type(info.raw) is not None or self.generic_scalar(info.raw, sub)):
+            if len(info.args) == 1 and (self.floating_type(info.raw) is not None or self.generic_scalar(info.raw, sub)
+                                        or self._linear_call(sub)):
                 continue
             if info.name is None or info.name not in PURE:
                 if not (info.constructor or VALUE_TYPE.match(info.raw) or info.raw == "static_cast"):
@@ -581,6 +617,18 @@ class _Analysis:
         if _FLOAT_CAST.match(name):
             return name
         return float_typedefs(self.ctx).get(name)
+
+    def _linear_call(self, call: Node) -> bool:
+        """Whether a call of one argument computes it scaled by a constant (the knowledge table's
+        or the project's: a unit conversion, an angle type's constructor). With an integer
+        argument, a macro's division could be an integer one: only a meaning that first
+        multiplies it by pi or a fraction (`$0 * pi / 180`) computes in floating point."""
+        known = self.ctx.callee(call)
+        if len(known.args) != 1 or known.entry is None or not linear_meaning(known.entry.expands):
+            return False
+        e = known.entry.expands.replace(" ", "")
+        return "/" not in e or not self.is_integer(known.args[0]) or \
+            re.match(r"^\(*\$0\)*\*\(*(?:pi|\d*\.\d*(?:[eE][-+]?\d+)?)\b", e) is not None
 
     def generic_scalar(self, name: str, at: Node) -> bool:
         """Whether `name` is the scalar type of generic code: a type parameter of a template
@@ -859,13 +907,18 @@ class LoopPhaseTrig(Rule):
     def _check(self, ctx: FileContext) -> Iterator[Finding]:
         groups: dict[tuple[int, int, str], _Group] = {}
         analyses: dict[int, _Analysis] = {}
-        for call in ctx.calls("sin", "cos"):
+        # sin/cos, and wrappers computing sin/cos of their argument scaled by a constant (a
+        # degree-taking `Cos`): the argument is then affine in the counter as well.
+        led = [c for c in ctx.calls_led_by("sin", "cos") if _led_meaning(cast(Function, ctx.callee(c).entry).expands)]
+        for call in sorted([*ctx.calls("sin", "cos"), *led], key=lambda n: n.start_byte):
             found = self._candidate(ctx, call, analyses)
             if found is None:
                 continue
             analysis, affine, induction = found
             phase = callee(call, ctx.dialect).args[0]
-            key = (analysis.loop.node.id, id(induction.variable), analysis.render(phase).replace(" ", ""))
+            entry = ctx.callee(call).entry
+            unit = re.sub(r"^\s*(?:sin|cos)\s*", "", entry.expands) if entry is not None and entry.means is None else ""
+            key = (analysis.loop.node.id, id(induction.variable), analysis.render(phase).replace(" ", "") + unit)
             group = groups.setdefault(key, _Group(analysis, affine, induction, phase))
             group.calls.append(call)
         for group in groups.values():
@@ -1069,7 +1122,9 @@ class LoopPhaseTrig(Rule):
     def _message(self, ctx: FileContext, group: _Group, call_node: Node) -> str:
         measured = "float" if self._precision(ctx, group) == "float" else "double"
         call = " ".join(text(call_node).split())
-        head = (f"`{call}` in a loop: the phase advances by `{self._step(group)}` each iteration; "
+        wrapped = ctx.callee(call_node)
+        unit = f" (in the unit `{wrapped.raw}` takes)" if wrapped.name is None else ""
+        head = (f"`{call}` in a loop: the phase advances by `{self._step(group)}`{unit} each iteration; "
                 f"rotate (sin, cos) by that step instead of calling sin/cos")
         every = int(cast(int, ctx.option(self, "loop-reseed-every")))
         if every > 0:
@@ -1149,6 +1204,11 @@ class LoopPhaseTrig(Rule):
     def _fix(self, ctx: FileContext, group: _Group) -> Fix | None:
         loop = group.analysis.loop
         body = loop.body
+        wrapped = next((ctx.callee(c) for c in group.calls if ctx.callee(c).name is None), None)
+        if wrapped is not None and wrapped.entry is not None:
+            return ctx.display_only("Rotate (sin, cos) once per iteration",
+                                    f"`{wrapped.raw}` computes {wrapped.entry.expands}: the rotation would be written in "
+                                    "its unit, with the wrapper of the other function")
         if body is None or body.type != "compound_statement" or ctx.statement_of(loop.node).id != loop.node.id:
             return ctx.display_only("Rotate (sin, cos) once per iteration", "the loop's body is not a block directly inside a block")
         induction = group.induction
