@@ -53,7 +53,7 @@ class NormalForm:
     function: str  # sin, cos or tan
     coefficients: tuple[Fraction, ...]
     calls: tuple[Node, ...]  # the inverse-trig calls, in order
-    quarter_turns: int  # the offset that was folded in, in units of π/2 (0 when none)
+    quarter_turns: int  # the offset that was folded in, in units of π/2 (0 when none; 4 for 2π)
     offset_rounding: str  # "" exact (names of π), "float"/"double": a number that rounds to it there
     through: tuple[SeenThrough, ...]
 
@@ -108,6 +108,7 @@ def normal_form(ctx: "FileContext", call: Node) -> NormalForm | None:
         quarter = -quarter
         if function in ("sin", "tan"):
             sign = -sign
+    folded = quarter
     quarter %= 4
     if function == "tan":
         if quarter % 2:
@@ -119,7 +120,7 @@ def normal_form(ctx: "FileContext", call: Node) -> NormalForm | None:
         function, flip = table[(function, quarter)]
         sign *= flip
     return NormalForm(sign, function, tuple(coefficients), tuple(n for _, n in total.terms),
-                      quarter, rounding, tuple(through))
+                      folded, rounding, tuple(through))
 
 
 def _quarter_turns(ctx: "FileContext", total: _Sum, info: object) -> tuple[int | None, str]:
@@ -149,7 +150,9 @@ def _linear(ctx: "FileContext", node: Node | None, depth: int, through: list[See
     for _ in range(8):
         if node.type != "identifier":
             break
-        seen = ctx.facts.see_through(node)
+        # An impure value too (`2 * atan(f(x)) - M_PI_2` with `f` unknown): the fix moves its
+        # impure part into a local of its own first (FileContext.hoist), as the plain matcher's.
+        seen = ctx.facts.see_through(node, impure=True)
         if seen is None:
             break
         if constant_of(ctx, node) is not None:
