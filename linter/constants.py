@@ -207,6 +207,12 @@ class _Evaluator:
                     return self.value(macro, depth + 1)
                 finally:
                     self.foreign -= 1
+        if "::" not in name:
+            # A name of π another file of the run defines (`#define M_HALFPI M_PI_2` in a
+            # project header): linter/summaries.py reads it as a summary of arity 0.
+            summary = self.ctx.summaries.get(name)
+            if summary is not None and summary.arity == 0:
+                return self._meaning(summary.expands, (), depth, False)
         known = self.known.constants.get(name) or self.known.constants.get(name.split("::")[-1])
         if known is not None:
             is_float = known.type in ("float",) or name.endswith(("f", "_F"))

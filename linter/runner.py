@@ -599,19 +599,24 @@ def _callers_of_run_summaries(tasks: Sequence[tuple[str, str, CheckOptions]],
     # call spells its qualifier: an unqualified `sin(` is the language's (syntax.callee), and
     # re-checking every caller of `sin` would check most of a run twice.
     spelled: set[bytes] = set()
-    for name in table:
+    read: set[bytes] = set()  # constants (summaries of arity 0: `#define M_HALFPI M_PI_2`) are read, not called
+    for name, summary in table.items():
         parts = name.split("::")
-        if parts[-1] in PURE:
+        if summary.arity == 0:
+            read.add(parts[-1].encode())
+        elif parts[-1] in PURE:
             if len(parts) > 1:
                 spelled.add("::".join(parts[-2:]).encode())
         else:
             spelled.add(parts[-1].encode())
-    if not spelled:
+    if not spelled and not read:
         return []
     # Led by the names' literals (a leading `\w+::` would be tried at every byte); the word
     # boundary before an unqualified name is checked on the match.
-    words = re.compile(rb"(" + b"|".join(re.escape(n) for n in sorted(spelled, key=len, reverse=True)) +
-                       rb")\s*\(")
+    alternatives = [rb"(" + b"|".join(re.escape(n) for n in sorted(names, key=len, reverse=True)) + rb")" + after
+                    for names, after in ((spelled, rb"\s*\("), (read, rb"\b")) if names]
+    words = re.compile(b"|".join(alternatives))
+    read_group = len(alternatives) if read else 0
     tails: dict[str, list[Summary]] = {}
     for name, summary in table.items():
         tails.setdefault(name.split("::")[-1], []).append(summary)
@@ -627,9 +632,11 @@ def _callers_of_run_summaries(tasks: Sequence[tuple[str, str, CheckOptions]],
         except OSError:
             continue
         own = {r[0] for r in result.summaries}
-        called = {m.group(1).decode("utf-8", "surrogateescape").split("::")[-1] for m in words.finditer(raw)
-                  if m.start() == 0 or not (raw[m.start() - 1:m.start()].isalnum() or
-                                            raw[m.start() - 1:m.start()] == b"_")} - own
+        called = {next(g for g in m.groups() if g).decode("utf-8", "surrogateescape").split("::")[-1]
+                  for m in words.finditer(raw)
+                  if (m.start() == 0 or not (raw[m.start() - 1:m.start()].isalnum() or
+                                             raw[m.start() - 1:m.start()] == b"_"))
+                  and (m.lastindex != read_group or _trig_line(raw, m.start()))} - own
         if not called:
             continue
         names = tuple(sorted(called))
@@ -642,6 +649,17 @@ def _callers_of_run_summaries(tasks: Sequence[tuple[str, str, CheckOptions]],
                                                    key=lambda kv: kv[0])))
         again.append((path, language, extended))
     return again
+
+
+# A line that computes trigonometry: where a constant of another file (a name of π) may change
+# a finding, so that a file only naming it elsewhere (a range check, a table) is not checked again.
+_TRIG_WORD = re.compile(rb"(?i:(?:a|arc)?(?:sin|cos|tan)(?:h|2|f|l|pi)?)\s*\(")
+
+
+def _trig_line(raw: bytes, at: int) -> bool:
+    start = raw.rfind(b"\n", 0, at) + 1
+    end = raw.find(b"\n", at)
+    return _TRIG_WORD.search(raw, start, end if end >= 0 else len(raw)) is not None
 
 
 def check(tasks: Sequence[tuple[str, str, CheckOptions]], jobs: int, cache: Cache | None = None) -> Iterator[FileResult]:

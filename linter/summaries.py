@@ -751,12 +751,12 @@ def _macro(ctx: "FileContext", node: Node, path: str) -> Summary | None:
     if node.type == "preproc_def":
         # An alias of a function: `#define COS cosf`, `#define ACOS std::acos`.
         if not re.match(r"^[A-Za-z_][\w:]*$", body):
-            return None
+            return _constant_macro(ctx, name, body, f"{path}:{node.start_point[0] + 1}")
         from .syntax import canonical_name
 
         canonical, _, spelling = canonical_name(body, 1, ctx.dialect)
         if canonical is None or canonical not in VOCABULARY:
-            return None
+            return _constant_macro(ctx, name, body, f"{path}:{node.start_point[0] + 1}")
         arity = 2 if canonical in ("atan2", "hypot", "pow", "min", "max", "dot", "cross", "fmod", "copysign") else 1
         if canonical == "clamp" or canonical == "fma":
             arity = 3
@@ -777,6 +777,27 @@ def _macro(ctx: "FileContext", node: Node, path: str) -> Summary | None:
         return None  # plain arithmetic (`SQR(x)`) says nothing about trigonometry
     return Summary(name, expands, len(params), spellings[0] if spellings else Spelling(),
                    f"{path}:{node.start_point[0] + 1}")
+
+
+def _constant_macro(ctx: "FileContext", name: str, body: str, origin: str) -> Summary | None:
+    """`#define M_HALFPI M_PI_2`, `#define TWO_PI (2 * M_PI)`: a name of a rational multiple of
+    π, as a summary of arity 0 (`pi / 2`) that the constant evaluator reads in the run's other
+    files (linter/constants.py). A plain number says nothing about π and is left out."""
+    expression = _parse_body(ctx, body)
+    if expression is None:
+        return None
+    expands = _canonical_foreign(ctx, expression, [], [], 0)
+    if expands is None or "$" in expands or not re.search(r"\bpi\b", expands):
+        return None
+    from .knowledge import parse_pi_value
+
+    try:
+        pi, _ = parse_pi_value(expands)
+    except ValueError:
+        return None
+    if pi is None or pi == 0:
+        return None
+    return Summary(name, _number_of_pi(pi), 0, Spelling(), origin)
 
 
 def _parse_body(ctx: "FileContext", body: str) -> Node | None:
