@@ -19,35 +19,7 @@ NT101: tuple[Rewrite, ...] = ()
 
 NT102: tuple[Rewrite, ...] = ()
 
-NT103: tuple[Rewrite, ...] = (
-    Rewrite(
-        'sin(2 * atan2($y, $x))',
-        (
-            Form('2 * $x * $y / ($x * $x + $y * $y)', UNSAFE,
-                 'at the origin atan2(0, 0) = 0 gives a finite result where the rewrite gives NaN; x*x + y*y over- or underflows outside about [1e-19, 1.8e19] in float32'),
-        ),
-        UNSAFE,
-        'at the origin atan2(0, 0) = 0 gives a finite result where the rewrite gives NaN; x*x + y*y over- or underflows outside about [1e-19, 1.8e19] in float32',
-    ),
-    Rewrite(
-        'cos(2 * atan2($y, $x))',
-        (
-            Form('($x - $y) * ($x + $y) / ($x * $x + $y * $y)', UNSAFE,
-                 'at the origin atan2(0, 0) = 0 gives a finite result where the rewrite gives NaN; x*x + y*y over- or underflows outside about [1e-19, 1.8e19] in float32'),
-        ),
-        UNSAFE,
-        'at the origin atan2(0, 0) = 0 gives a finite result where the rewrite gives NaN; x*x + y*y over- or underflows outside about [1e-19, 1.8e19] in float32',
-    ),
-    Rewrite(
-        'tan(2 * atan2($y, $x))',
-        (
-            Form('2 * $x * $y / (($x - $y) * ($x + $y))', UNSAFE,
-                 'at the origin atan2(0, 0) = 0 gives a finite result where the rewrite gives NaN; at the pole (|x| = |y|) the original is a huge finite number (tan of π/2 rounded), the rewrite ±inf'),
-        ),
-        UNSAFE,
-        'at the origin atan2(0, 0) = 0 gives a finite result where the rewrite gives NaN; at the pole (|x| = |y|) the original is a huge finite number (tan of π/2 rounded), the rewrite ±inf',
-    ),
-)
+NT103: tuple[Rewrite, ...] = ()
 
 NT104: tuple[Rewrite, ...] = (
     Rewrite(
@@ -542,5 +514,32 @@ NT104: tuple[Rewrite, ...] = (
         UNSAFE,
         'x*x overflows for |x| > 1.8e19 in float32, where the original is finite and the rewrite 0 or NaN; not measured at least as accurate as the original (float32 max 1.98 against 1.8 ulp; float64 max 1.98 against 1.48 ulp)',
         less_accurate="measured: the rewrite's error is not within the original's: with fma: float32 max 1.98 against 1.8 ulp; float64 max 1.98 against 1.48 ulp; without fma: float32 max 1.98 against 1.8 ulp; float64 max 1.98 against 1.48 ulp",
+    ),
+    Rewrite(
+        'sin(2 * atan2($y, $x))',
+        (
+            Form('2 * $x * $y / ($x * $x + $y * $y)', UNSAFE,
+                 'at the origin atan2(0, 0) = 0 gives a finite result where the rewrite gives NaN; x*x + y*y over- or underflows outside about [1e-19, 1.8e19] in float32'),
+        ),
+        UNSAFE,
+        'at the origin atan2(0, 0) = 0 gives a finite result where the rewrite gives NaN; x*x + y*y over- or underflows outside about [1e-19, 1.8e19] in float32',
+    ),
+    Rewrite(
+        'cos(2 * atan2($y, $x))',
+        (
+            Form('($x - $y) * ($x + $y) / ($x * $x + $y * $y)', UNSAFE,
+                 'at the origin atan2(0, 0) = 0 gives a finite result where the rewrite gives NaN; x*x + y*y over- or underflows outside about [1e-19, 1.8e19] in float32'),
+        ),
+        UNSAFE,
+        'at the origin atan2(0, 0) = 0 gives a finite result where the rewrite gives NaN; x*x + y*y over- or underflows outside about [1e-19, 1.8e19] in float32',
+    ),
+    Rewrite(
+        'tan(2 * atan2($y, $x))',
+        (
+            Form('2 * $x * $y / (($x - $y) * ($x + $y))', UNSAFE,
+                 'at the origin atan2(0, 0) = 0 gives a finite result where the rewrite gives NaN; at the pole (|x| = |y|) the original is a huge finite number (tan of π/2 rounded), the rewrite ±inf'),
+        ),
+        UNSAFE,
+        'at the origin atan2(0, 0) = 0 gives a finite result where the rewrite gives NaN; at the pole (|x| = |y|) the original is a huge finite number (tan of π/2 rounded), the rewrite ±inf',
     ),
 )

@@ -134,6 +134,10 @@ NO_RULE_BOUND = 1.0
 # 1.5e5 there, not 1e7).
 POLE = {"native": None, "llvmpipe": float(2.0 ** 11.5)}
 NAN_AT_ORIGIN = frozenset({"NT103", "NT203"})
+# Rules whose rewrites of an atan2 angle's multiples and sums have the same documented origin
+# (rules/forms.py: `sin(2 * atan2($y, $x))`, `cos(atan2($y, $x) - atan2($w, $z))`): forgiven
+# only in a function that calls atan2 (or GLSL's two-argument atan) itself or through a callee.
+NAN_AT_ATAN2_ORIGIN = frozenset({"NT104"})
 # Functions whose original is so ill-conditioned that the rule's bound cannot hold, by a factor
 # the harness cannot see from the values (not a^2, not an input): each gets its own bound in
 # eps, with the reason. They still run and are reported.
@@ -392,6 +396,43 @@ def rules_of(function: Function, copy: FixedCopy) -> set[str]:
     return rules
 
 
+_ATAN2 = re.compile(r"\batan2[fl]?\s*\(")
+_ATAN = re.compile(r"\batan\s*\(")
+
+
+def calls_atan2(function: Function, copy: FixedCopy) -> bool:
+    """Whether the original function, or a function of the file it calls, calls atan2 (GLSL:
+    atan with two arguments)."""
+    by_plain = {f.name.split("::")[-1]: f for f in copy.before.functions}
+    seen: set[str] = set()
+    pending = [function]
+    while pending:
+        current = pending.pop()
+        if current.name in seen:
+            continue
+        seen.add(current.name)
+        if _ATAN2.search(current.text) or any(_two_arguments(current.text, m.end()) for m in _ATAN.finditer(current.text)):
+            return True
+        pending += [by_plain[c] for c in current.calls if c in by_plain]
+    return False
+
+
+def _two_arguments(code: str, start: int) -> bool:
+    """Whether the call whose arguments start at `start` (after its parenthesis) has a comma at
+    its own depth."""
+    depth = 0
+    for char in code[start:]:
+        if char in "([{":
+            depth += 1
+        elif char in ")]}":
+            if depth == 0:
+                return False
+            depth -= 1
+        elif char == "," and depth == 0:
+            return True
+    return False
+
+
 def rule_from_name(path: Path) -> str:
     """nt102.c -> NT102: what a fixture is about when its own findings say nothing."""
     stem = path.name.split(".")[0]
@@ -503,12 +544,13 @@ def _bound(rules: set[str], backend: str) -> float:
     return max((float(table[r]) for r in rules if r not in NO_RUN_BOUND), default=NO_RULE_BOUND)
 
 
-def _documented_nan(rules: set[str], points: int) -> np.ndarray | None:
+def _documented_nan(rules: set[str], points: int, atan2: bool = False) -> np.ndarray | None:
     """Where a rewrite may turn a number into NaN as the catalog documents: NT103 at the
-    origin, atan2(0, 0) = 0 against y/hypot(x, y) = 0/0. The exact points give every input
-    the same value, which puts atan2's arguments at the origin ((0, 0), or (a - b, c + 1)
-    at -1); no other point is forgiven."""
-    if not rules & NAN_AT_ORIGIN:
+    origin, atan2(0, 0) = 0 against y/hypot(x, y) = 0/0, and NT104's atan2 forms where the
+    function calls atan2 (`atan2`). The exact points give every input the same value, which
+    puts atan2's arguments at the origin ((0, 0), or (a - b, c + 1) at -1); no other point is
+    forgiven."""
+    if not rules & NAN_AT_ORIGIN and not (atan2 and rules & NAN_AT_ATAN2_ORIGIN):
         return None
     mask = np.zeros(points, dtype=bool)
     mask[: len(EXACT_POINTS)] = True
@@ -569,7 +611,8 @@ def run_fixture(
             bound, ill = ILL_CONDITIONED[(report.fixture, name)]
         # On edge points a NaN input may give a NaN (a finite result from it, as llvmpipe's atan
         # gives 0 for NaN, is no promise a rewrite must keep); no other NaN is forgiven.
-        allow_nan = np.isnan(inputs).any(axis=1) if edge and inputs.shape[1] else (None if edge else _documented_nan(rules, len(inputs)))
+        allow_nan = np.isnan(inputs).any(axis=1) if edge and inputs.shape[1] else \
+            (None if edge else _documented_nan(rules, len(inputs), calls_atan2(function, copy)))
         scale = np.max(np.abs(inputs), axis=1) if inputs.shape[1] and not edge else None
         agreement = compare(before, after, bound, POLE[backend], allow_nan, wide, scale)
         worst = [float(v) for v in inputs[agreement.worst_point]] if agreement.worst_point >= 0 else []
