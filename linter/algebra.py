@@ -150,10 +150,12 @@ def _linear(ctx: "FileContext", node: Node | None, depth: int, through: list[See
     for _ in range(8):
         if node.type != "identifier":
             break
-        # An impure value too (`2 * atan(f(x)) - M_PI_2` with `f` unknown): the fix moves its
-        # impure part into a local of its own first (FileContext.hoist), as the plain matcher's.
+        # An impure value too (`2 * atan(f(x)) - M_PI_2` with `f` unknown), when its impure part
+        # is one call the fix can move into a local of its own (FileContext.hoist); an angle
+        # whose impure parts are several (`atan2(m(i, 2), m(i, 1))`) is left to the plain
+        # patterns, which read it as it is written.
         seen = ctx.facts.see_through(node, impure=True)
-        if seen is None:
+        if seen is None or (seen.impure and _impure_calls(ctx, seen.value) != 1):
             break
         if constant_of(ctx, node) is not None:
             break  # a named constant (`const float kHalfPi = …`) stays a constant
@@ -197,6 +199,21 @@ def _linear(ctx: "FileContext", node: Node | None, depth: int, through: list[See
         return None
     return _Sum([], constant.value, constant.pi if constant.pi is not None else
                 (Fraction(0) if constant.value == 0 else None), constant.float32)
+
+
+def _impure_calls(ctx: "FileContext", value: Node) -> int:
+    """How many calls in `value` may have side effects (one inside another counts once)."""
+    from .syntax import iter_descendants
+
+    facts = ctx.facts.facts_for(value)
+    impure: list[Node] = []
+    for sub in iter_descendants(value):
+        if sub.type != "call_expression" or any(o.start_byte <= sub.start_byte and sub.end_byte <= o.end_byte
+                                                 for o in impure):
+            continue
+        if facts is None or not facts.call_is_pure(sub):
+            impure.append(sub)
+    return len(impure) if impure else 1  # no call: another impure part (an assignment), one
 
 
 def _rational(ctx: "FileContext", node: Node | None) -> Fraction | None:
