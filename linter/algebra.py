@@ -53,7 +53,7 @@ class NormalForm:
     function: str  # sin, cos or tan
     coefficients: tuple[Fraction, ...]
     calls: tuple[Node, ...]  # the inverse-trig calls, in order
-    quarter_turns: int  # the offset that was folded in, in units of π/2 (0 when none)
+    quarter_turns: int  # the offset that was folded in, in units of π/2 (0 when none; 4 for 2π)
     offset_rounding: str  # "" exact (names of π), "float"/"double": a number that rounds to it there
     through: tuple[SeenThrough, ...]
 
@@ -108,6 +108,7 @@ def normal_form(ctx: "FileContext", call: Node) -> NormalForm | None:
         quarter = -quarter
         if function in ("sin", "tan"):
             sign = -sign
+    folded = quarter
     quarter %= 4
     if function == "tan":
         if quarter % 2:
@@ -119,7 +120,7 @@ def normal_form(ctx: "FileContext", call: Node) -> NormalForm | None:
         function, flip = table[(function, quarter)]
         sign *= flip
     return NormalForm(sign, function, tuple(coefficients), tuple(n for _, n in total.terms),
-                      quarter, rounding, tuple(through))
+                      folded, rounding, tuple(through))
 
 
 def _quarter_turns(ctx: "FileContext", total: _Sum, info: object) -> tuple[int | None, str]:
@@ -149,8 +150,12 @@ def _linear(ctx: "FileContext", node: Node | None, depth: int, through: list[See
     for _ in range(8):
         if node.type != "identifier":
             break
-        seen = ctx.facts.see_through(node)
-        if seen is None:
+        # An impure value too (`2 * atan(f(x)) - M_PI_2` with `f` unknown), when its impure part
+        # is one call the fix can move into a local of its own (FileContext.hoist); an angle
+        # whose impure parts are several (`atan2(m(i, 2), m(i, 1))`) is left to the plain
+        # patterns, which read it as it is written.
+        seen = ctx.facts.see_through(node, impure=True)
+        if seen is None or (seen.impure and _impure_calls(ctx, seen.value) != 1):
             break
         if constant_of(ctx, node) is not None:
             break  # a named constant (`const float kHalfPi = …`) stays a constant
@@ -194,6 +199,21 @@ def _linear(ctx: "FileContext", node: Node | None, depth: int, through: list[See
         return None
     return _Sum([], constant.value, constant.pi if constant.pi is not None else
                 (Fraction(0) if constant.value == 0 else None), constant.float32)
+
+
+def _impure_calls(ctx: "FileContext", value: Node) -> int:
+    """How many calls in `value` may have side effects (one inside another counts once)."""
+    from .syntax import iter_descendants
+
+    facts = ctx.facts.facts_for(value)
+    impure: list[Node] = []
+    for sub in iter_descendants(value):
+        if sub.type != "call_expression" or any(o.start_byte <= sub.start_byte and sub.end_byte <= o.end_byte
+                                                 for o in impure):
+            continue
+        if facts is None or not facts.call_is_pure(sub):
+            impure.append(sub)
+    return len(impure) if impure else 1  # no call: another impure part (an assignment), one
 
 
 def _rational(ctx: "FileContext", node: Node | None) -> Fraction | None:
