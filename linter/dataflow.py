@@ -24,7 +24,7 @@ from tree_sitter import Language, Node
 
 from .languages import Dialect
 from .syntax import (
-    METHODS, PURE, VALUE_TYPE, Callee, callee, is_pure, iter_descendants, nodes_of_types, reparse_expression,
+    METHODS, PURE, VALUE_TYPE, Callee, callee, is_pure, iter_descendants, nodes_of_types, pure_accessor, reparse_expression,
     strip_parens, text,
 )
 from .values import Definition, ReachingDefinitions, Unstructured
@@ -366,7 +366,7 @@ class FileFacts:
         var = facts.resolve(ident) if facts is not None else None
         return var or self.globals.get(text(ident))
 
-    def see_through(self, ident: Node, impure: bool = False) -> SeenThrough | None:
+    def see_through(self, ident: Node, impure: bool = False, stale: bool = False) -> SeenThrough | None:
         """The value `ident` holds where it is read (FunctionFacts.see_through)."""
         if ident.type not in ("identifier", "field_expression", "subscript_expression"):
             return None
@@ -376,7 +376,7 @@ class FileFacts:
             if var is not None and var.is_const and var.value is not None:
                 return SeenThrough(var.value, var)
             return None
-        return facts.see_through(ident, impure)
+        return facts.see_through(ident, impure, stale)
 
 
 class FunctionFacts:
@@ -650,6 +650,14 @@ class FunctionFacts:
         fn = call.child_by_field_name("function")
         if info.raw == "static_cast" and fn is not None and "&" not in text(fn):
             return True
+        if pure_accessor(call, info):
+            return True
+        if fn is not None and fn.type == "field_expression" and not info.args and \
+                (receiver := fn.child_by_field_name("argument")) is not None and receiver.type == "identifier" and \
+                (var := self.resolve(receiver)) is not None and var.kind == "local" and \
+                (var.declarator.type == "identifier" or (inner := var.declarator.child_by_field_name("declarator")) is not None
+                 and inner.type == "identifier") and VALUE_TYPE.match("".join(var.type_text.split())):
+            return True  # `v.normalize()` on a local vector: it may write v (written_arguments), nothing else
         return bool(VALUE_TYPE.match(info.raw)) or info.raw in ("float", "double", "int", "uint", "half", "bool")
 
     def writes_within(self, region: Node) -> list[tuple[Node | None, str]]:
@@ -670,18 +678,56 @@ class FunctionFacts:
         except (Unstructured, RecursionError):
             return None
 
-    def see_through(self, ident: Node, impure: bool = False) -> SeenThrough | None:
+    def see_through(self, ident: Node, impure: bool = False, stale: bool = False) -> SeenThrough | None:
         """The value `ident` holds, when one definition (or several that agree) reaches it and
-        what the value read still holds; `impure`: also a value that calls something impure."""
+        what the value read still holds; `impure`: also a value that calls something impure;
+        `stale`: also where what the value read has changed since (`unstable` says what): the
+        value as computed where it stands, to evaluate, not to be written at the use."""
         reaching = self.reaching
         if reaching is not None and ident.id in reaching.uses:
-            return self._see_through_definitions(ident, reaching, impure)
+            return self._see_through_definitions(ident, reaching, impure, stale)
         if ident.type != "identifier":
             return None
         return self._see_through_declaration(ident)
 
+    def sole_definition(self, ident: Node) -> Definition | None:
+        """The one definition that reaches `ident`, of the variable itself (not a part of it),
+        outside preprocessor branches, of a local that is neither static nor escaped: what a
+        rule may read where `see_through` has no value (`v.normalize();`, `Vec3 v(x, y, z);`)."""
+        reaching = self.reaching
+        use = reaching.uses.get(ident.id) if reaching is not None else None
+        if reaching is None or use is None or len(use.definitions) != 1:
+            return None
+        (d,) = use.definitions
+        var = d.key if isinstance(d.key, Variable) else None
+        if d.conditional or d.node is None or var is None or reaching.use_keys.get(ident.id) is not var or \
+                var.is_static or id(var) in reaching.escaped:
+            return None
+        return d
+
+    def method_update(self, ident: Node) -> tuple[str, Node] | None:
+        """`v.normalize(); … v`: where the one definition reaching `ident` is a statement calling
+        a method on it without arguments (an update in place), the method's name and the
+        receiver as that call reads it (the dataflow follows its value). The rule says what the
+        method does."""
+        d = self.sole_definition(ident)
+        call = d.node if d is not None and d.kind == "unknown" else None
+        if call is None or call.type != "call_expression" or call.parent is None or \
+                call.parent.type != "expression_statement":
+            return None
+        fn, args = call.child_by_field_name("function"), call.child_by_field_name("arguments")
+        if fn is None or fn.type != "field_expression" or args is None or \
+                any(c.type != "comment" for c in args.named_children):
+            return None
+        receiver, field = fn.child_by_field_name("argument"), fn.child_by_field_name("field")
+        reaching = self.reaching
+        if receiver is None or field is None or receiver.type != "identifier" or reaching is None or \
+                reaching.use_keys.get(receiver.id) is not d.key:  # type: ignore[union-attr]
+            return None
+        return text(field), receiver
+
     def _see_through_definitions(self, node: Node, reaching: ReachingDefinitions,
-                                 allow_impure: bool = False) -> SeenThrough | None:
+                                 allow_impure: bool = False, stale: bool = False) -> SeenThrough | None:
         use = reaching.uses[node.id]
         key = reaching.use_keys[node.id]
         defs = sorted(use.definitions, key=lambda d: d.node.start_byte if d.node is not None else -1)
@@ -705,7 +751,7 @@ class FunctionFacts:
             # `float a = acos(rand01()); ... cos(a)`: writing the value at the use would call the
             # function a second time (another random number, another side effect).
             return None
-        if use.unstable and use.unstable != {key} and not impure:
+        if use.unstable and use.unstable != {key} and not impure and not stale:
             # What the value read has changed since (only `t = f(t)` is undone by a fix). An
             # impure value is computed once where it stands by the fix that moves it into a local
             # of its own, so what it read may change later (FileContext.hoist checks the rest).

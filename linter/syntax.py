@@ -424,6 +424,27 @@ def _types_query(tree_language: "Language", types: frozenset[str]) -> "Query | N
     return Query(tree_language, " ".join(f"({t}) @n" for t in known))
 
 
+# A value type's static constants (Eigen's `Vector3f::UnitX()`, `Matrix3f::Identity()`).
+_STATIC_FACTORY = re.compile(r"^(.+)::(?:Unit[XYZW]|Zero|Ones|Identity)$")
+_EIGEN_TYPE = re.compile(r"^Eigen::[A-Z]\w*$")
+
+
+def pure_accessor(call: Node, info: Callee) -> bool:
+    """A call that only reads: a component getter (`n.y()`), a value type's static constant
+    (`Eigen::Vector3f::UnitX()`, `Eigen::Isometry3f::Identity()`) or the constructor of one of
+    Eigen's geometry types (`Eigen::Translation3f(x, y, z)`, whose capitalized names are all types)."""
+    if _EIGEN_TYPE.match(info.raw):
+        return True
+    if info.args:
+        return False
+    fn = call.child_by_field_name("function")
+    if info.raw in ("x", "y", "z", "w") and fn is not None and fn.type == "field_expression":
+        return True
+    factory = _STATIC_FACTORY.match(info.raw)
+    return factory is not None and (VALUE_TYPE.match(factory.group(1)) is not None or
+                                    _EIGEN_TYPE.match(factory.group(1)) is not None)
+
+
 def is_pure(node: Node, dialect: Dialect) -> bool:
     """True when evaluating `node` twice, or not at all, cannot change what the program does."""
     for sub in iter_descendants(node):
@@ -432,6 +453,8 @@ def is_pure(node: Node, dialect: Dialect) -> bool:
         if sub.type == "call_expression":
             info = callee(sub, dialect)
             if info.constructor or VALUE_TYPE.match(info.raw):
+                continue
+            if pure_accessor(sub, info):
                 continue
             fn = sub.child_by_field_name("function")
             if info.raw == "static_cast" and fn is not None and "&" not in text(fn):

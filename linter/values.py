@@ -408,6 +408,7 @@ class ReachingDefinitions:
                 continue
             if declarator.type == "function_declarator" and var.value is not None:
                 value = var.value  # `float t(std::acos(c));`, parsed again (dataflow.py)
+                self._expression(value, state)
             if declarator.type == "init_declarator" and value is None:
                 d = self._define(var, declarator, None, "unknown", state)
             else:

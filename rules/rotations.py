@@ -31,13 +31,14 @@ from typing import TYPE_CHECKING, ClassVar, TypeAlias, cast
 
 from types import ModuleType
 from notrig.linter import edits
-from notrig.linter.dataflow import SeenThrough, Variable
+from notrig.linter.dataflow import FunctionFacts, SeenThrough, Variable
 from notrig.linter.fixes import Applicability, Edit, Fix, declaration_removal
 from notrig.linter.patterns import same_expression
 from notrig.linter.rule import FileContext, Finding, Rule
 from notrig.linter.syntax import (
     PREC_UNARY,
     VALUE_TYPE,
+    iter_descendants,
     nodes_of_types,
     number_value,
     precedence,
@@ -170,7 +171,7 @@ def library_from_to(ctx: FileContext, library: str) -> tuple[str, str] | None:
 
 
 _HEADER = "trigfree.h"
-_NEEDS = (b"acos", b"atan", b"atan2")  # a rule can fire only where one of these is called
+_NEEDS = (b"acos", b"atan", b"atan2", b"asin")  # a rule can fire only where one of these is called
 
 # --- numbers: what an expression computes ---------------------------------------------------
 
@@ -217,6 +218,14 @@ _MATH: dict[str, Callable[..., Value]] = {
     "radians": lambda *args: np.radians(*args),
     "degrees": lambda *args: np.degrees(*args),
 }
+_COMPARE: dict[str, Callable[[float, float], bool]] = {
+    "==": lambda x, y: x == y, "!=": lambda x, y: x != y, "<": lambda x, y: x < y,
+    "<=": lambda x, y: x <= y, ">": lambda x, y: x > y, ">=": lambda x, y: x >= y,
+    "&&": lambda x, y: bool(x) and bool(y), "||": lambda x, y: bool(x) or bool(y),
+}
+# Methods that normalize their receiver in place where called alone (Eigen, Bullet, Irrlicht,
+# OpenSceneGraph, Godot `v.normalize()`, Unreal `v.Normalize()`).
+_IN_PLACE_NORMALIZE = frozenset({"normalize", "Normalize", "normalise"})
 _PASS_THROUGH = frozenset({"Radian", "Ogre::Radian", "static_cast", "float", "double"})
 
 
@@ -228,6 +237,7 @@ class Evaluator:
         self.bound = bound
         self.through: list[SeenThrough] = []
         self.depth = 0
+        self.stale = False  # a value was read where what it reads has changed since
 
     def value(self, node: Node | None, env: dict[str, Value] | None = None) -> Value:
         if node is None:
@@ -288,6 +298,12 @@ class Evaluator:
             return _concat([self.value(c, env) for c in node.named_children if c.type != "comment"])
         if kind == "cast_expression":
             return self.value(node.child_by_field_name("value"), env)
+        if kind == "conditional_expression":
+            # A guard (`parallel ? UnitY() : cross(n, x).normalized()`): the branch the sample takes.
+            condition = self.value(node.child_by_field_name("condition"), env)
+            if isinstance(condition, np.ndarray):
+                raise _Unknown(text(node))
+            return self.value(node.child_by_field_name("consequence" if condition else "alternative"), env)
         raise _Unknown(kind)
 
     def _identifier(self, node: Node, env: dict[str, Value] | None) -> Value:
@@ -298,6 +314,26 @@ class Evaluator:
             raise _Unknown(name)
         seen = self.ctx.facts.see_through(node)
         if seen is None:
+            # What the value read changed since (`float t = asin(axis.norm()); axis.normalize();`):
+            # the value where it stands, unless the vectors bound by their text are what changed.
+            seen = self.ctx.facts.see_through(node, stale=True)
+            bound_names = {text(n) for b, _ in self.bound for n in iter_descendants(b) if n.type == "identifier"}
+            if seen is not None and not any(getattr(_variable_of_key(k), "name", None) in bound_names
+                                            for k in seen.unstable):
+                self.stale = True
+            else:
+                seen = None
+        if seen is None:
+            # `axis.normalize();` just before: the value the call normalized.
+            facts = self.ctx.facts.facts_for(node)
+            update = facts.method_update(node) if facts is not None else None
+            if update is not None and update[0] in _IN_PLACE_NORMALIZE:
+                vector = self.value(update[1])
+                if isinstance(vector, np.ndarray):
+                    return _normalize(vector)
+            parts = _constructed(facts, node) if facts is not None else None
+            if parts is not None:
+                return _concat([self.value(p) for p in parts])
             raise _Unknown(name)
         self.through.append(seen)
         return self.value(seen.value)
@@ -307,6 +343,10 @@ class Evaluator:
         left = self.value(node.child_by_field_name("left"), env)
         right = self.value(node.child_by_field_name("right"), env)
         kind = op.type if op is not None else ""
+        if kind in _COMPARE:
+            if isinstance(left, np.ndarray) or isinstance(right, np.ndarray):
+                raise _Unknown(kind)
+            return float(_COMPARE[kind](float(left), float(right)))
         with np.errstate(all="ignore"):
             if kind == "+":
                 return np.add(left, right)
@@ -343,7 +383,8 @@ class Evaluator:
             if isinstance(base, np.ndarray) and _GETTERS[info.raw] < base.size:
                 return float(base[_GETTERS[info.raw]])
             raise _Unknown(raw)
-        if raw in _PASS_THROUGH and len(info.args) == 1:
+        if (raw in _PASS_THROUGH or re.fullmatch(r"static_cast\s*<\s*(?:float|double|long double|Real|Scalar)\s*>", raw)) \
+                and len(info.args) == 1:
             return self.value(info.args[0], env)
         if raw in ("Degree", "Ogre::Degree") and len(info.args) == 1:
             return np.radians(self.value(info.args[0], env))
@@ -390,6 +431,33 @@ class Evaluator:
                 return self.value(expr, env)
             raise _Unknown(statement.type)
         raise _Unknown("no return")
+
+
+def _constructed(facts: FunctionFacts, ident: Node) -> list[Node] | None:
+    """The arguments of `Vec3 v(x, y, z);`, the one definition reaching `ident`, where the type is
+    a vector type and nothing the arguments read is written anywhere in the function."""
+    d = facts.sole_definition(ident)
+    if d is None or d.node is None or d.node.type != "init_declarator":
+        return None
+    value = d.node.child_by_field_name("value")
+    declaration = d.node.parent
+    type_node = declaration.child_by_field_name("type") if declaration is not None else None
+    if value is None or value.type != "argument_list" or type_node is None or \
+            not VALUE_TYPE.match("".join(text(type_node).split())):
+        return None
+    args = [c for c in value.named_children if c.type != "comment"]
+    for sub in (n for a in args for n in iter_descendants(a) if n.type == "identifier"):
+        var = facts.resolve(sub)
+        if var is not None and var.written:
+            return None
+    return args if len(args) >= 2 else None
+
+
+def _variable_of_key(key: object) -> Variable | None:
+    """The variable a reaching-definitions key is (or is a part of)."""
+    while isinstance(key, tuple) and key and key[0] == "path":
+        key = key[1]
+    return key if isinstance(key, Variable) else None
 
 
 def _concat(parts: list[Value]) -> np.ndarray:
@@ -532,7 +600,7 @@ def _find_call(ctx: FileContext, node: Node, names: frozenset[str], budget: list
         if current.type == "call_expression" and ctx.matcher.callee(current).name in names:
             return current
         if current.type == "identifier":
-            seen = ctx.facts.see_through(current)
+            seen = ctx.facts.see_through(current) or ctx.facts.see_through(current, stale=True)
             if seen is not None:
                 stack.append(seen.value)
             continue
@@ -555,8 +623,61 @@ def acos_dot_operands(ctx: FileContext, node: Node) -> tuple[Node, Node] | None:
     return (operands[0], operands[1]) if len(operands) == 2 else None
 
 
+def asin_cross_operands(ctx: FileContext, node: Node) -> tuple[Node, Node] | None:
+    """The vectors a, b of an `asin(length(cross(a, b)))` that `node` computes from: the angle
+    between unit a and b where a·b ≥ 0 (its supplement beyond)."""
+    budget = [400]
+    angle = _find_call(ctx, node, frozenset({"asin"}), budget)
+    args = ctx.matcher.callee(angle).args if angle is not None else []
+    cross = _find_call(ctx, args[0], frozenset({"cross"}), budget) if len(args) == 1 else None
+    operands = ctx.matcher.callee(cross).args if cross is not None else []
+    return (operands[0], operands[1]) if len(operands) == 2 else None
+
+
+def acos_component_operand(ctx: FileContext, node: Node) -> tuple[Node, int] | None:
+    """The vector n and the index k of an `acos(n.z)` (`n.z()`, `n[2]`) that `node` computes
+    from: the angle between unit n and the k-th coordinate axis, acos(n·e_k)."""
+    angle = _find_call(ctx, node, frozenset({"acos"}), [400])
+    args = ctx.matcher.callee(angle).args if angle is not None else []
+    if len(args) != 1:
+        return None
+    arg = ctx.matcher.resolved(args[0])
+    if arg.type == "field_expression" and (field := arg.child_by_field_name("field")) is not None \
+            and text(field) in ("x", "y", "z"):
+        base, k = arg.child_by_field_name("argument"), _SWIZZLE[text(field)]
+    elif arg.type == "call_expression" and (fn := arg.child_by_field_name("function")) is not None and \
+            fn.type == "field_expression" and not ctx.matcher.callee(arg).args and \
+            ctx.matcher.callee(arg).raw in ("x", "y", "z", "getX", "getY", "getZ"):
+        base, k = fn.child_by_field_name("argument"), _GETTERS[ctx.matcher.callee(arg).raw]
+    elif arg.type == "subscript_expression":
+        index = arg.child_by_field_name("indices") or arg.child_by_field_name("index")
+        if index is not None and index.type == "subscript_argument_list":
+            index = index.named_children[0] if len(index.named_children) == 1 else None
+        value = number_value(index) if index is not None else None
+        if value is None or value not in (0, 1, 2):
+            return None
+        base, k = arg.child_by_field_name("argument"), int(value)
+    else:
+        return None
+    return (base, k) if base is not None else None
+
+
+def _onto_axis(pairs: list[tuple[np.ndarray, np.ndarray]], k: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The sample pairs turned so that b is the k-th coordinate axis (the angles are kept)."""
+    e = np.zeros(3)
+    e[k] = 1.0
+    out = []
+    for a, b in pairs:
+        if np.allclose(b, -e):
+            out.append((-a, e))  # a half turn about any perpendicular axis
+            continue
+        q = rotation_matrix(b, e) if not np.allclose(b, e) else np.eye(3)
+        out.append((q @ a, e))
+    return out
+
+
 def _contains_acos(ctx: FileContext, node: Node) -> bool:
-    return _find_call(ctx, node, _ANGLES, [400]) is not None
+    return _find_call(ctx, node, _ANGLES | {"asin"}, [400]) is not None
 
 
 # --- what was found -------------------------------------------------------------------------
@@ -573,6 +694,9 @@ class Candidate:
     through: list[SeenThrough]
     builder: Builder | None = None
     type_text: str = ""  # the result type a generic rewrite builds
+    acute: bool = False  # the angle is asin(length(cross(a, b))): a onto b only where a·b ≥ 0
+    stale: bool = False  # read through a value whose inputs changed before the rotation is built
+    component: int | None = None  # acos(a.z): b is that coordinate axis (b is a's node again)
 
     @property
     def source(self) -> Node:
@@ -680,6 +804,13 @@ def _scan(ctx: FileContext, rule: type[Rule]) -> Iterator[Candidate]:
             if found is not None:
                 taken.append(found)
                 break
+    for tail, args, node in _constructor_declarations(ctx):
+        for builder in builders.get(tail, ()):
+            if builder.definition is None:
+                found = _builder_call(ctx, node, builder, args)
+                if found is not None:
+                    taken.append(found)
+                    break
     for node in _value_candidates(ctx):
         if any(c.node.start_byte <= node.start_byte and node.end_byte <= c.node.end_byte for c in taken):
             continue
@@ -691,40 +822,107 @@ def _scan(ctx: FileContext, rule: type[Rule]) -> Iterator[Candidate]:
     yield from (c for c in taken if not angle_used_elsewhere(ctx, c.node, c.through))
 
 
-def _builder_call(ctx: FileContext, call: Node, builder: Builder) -> Candidate | None:
-    args = ctx.matcher.callee(call).args
+def _constructor_declarations(ctx: FileContext) -> Iterator[tuple[str, list[Node], Node]]:
+    """`Eigen::AngleAxisf r(angle, axis);`: a variable built by its type's constructor, as
+    (the type's last word, the arguments, the parenthesized list). The grammar reads the list as
+    arguments where one is a call, and as parameters (a function declaration) where all are
+    names or types: those are the values the dataflow parsed again (dataflow.py, direct
+    initializations), whose calls are given too, as (the callee's last word, arguments, call)."""
+    if "std::" not in ctx.dialect.namespaces:
+        return
+    for declaration in nodes_of_types(ctx.tree.language, ctx.root, frozenset({"declaration"})):
+        type_node = declaration.child_by_field_name("type")
+        if type_node is None:
+            continue
+        tail = re.sub(r"<[^<>]*>$", "", "".join(text(type_node).split())).split("::")[-1]
+        for declarator in declaration.children_by_field_name("declarator"):
+            value = declarator.child_by_field_name("value") if declarator.type == "init_declarator" else None
+            if value is not None and value.type == "argument_list":
+                yield tail, [c for c in value.named_children if c.type != "comment"], value
+            elif declarator.type == "function_declarator" and (params := declarator.child_by_field_name("parameters")):
+                facts = ctx.facts.facts_for(declaration)
+                var = facts.variable_at_declarator(declarator) if facts is not None else None
+                if var is not None and var.value is not None:
+                    yield tail, _comma_operands(var.value), params
+                    # `Eigen::Affine3f t(Eigen::AngleAxisf(angle, axis));`: calls only the value parsed again holds.
+                    for call in (n for n in iter_descendants(var.value) if n.type == "call_expression"):
+                        yield _builder_tail(ctx, call), list(ctx.matcher.callee(call).args), call
+
+
+def _comma_operands(node: Node) -> list[Node]:
+    out: list[Node] = []
+    while node.type == "comma_expression":
+        left, right = node.child_by_field_name("left"), node.child_by_field_name("right")
+        if left is None or right is None:
+            break
+        out.append(left)
+        node = right
+    return [*out, node]
+
+
+def _builder_call(ctx: FileContext, call: Node, builder: Builder, arguments: list[Node] | None = None) -> Candidate | None:
+    args = ctx.matcher.callee(call).args if arguments is None else arguments
     if len(args) != builder.nargs:
         return None
     operands = acos_dot_operands(ctx, args[builder.angle])
+    acute = False  # the angle is asin(|a×b|): the angle between a and b only where a·b ≥ 0
     if operands is None:
-        return None
+        operands = asin_cross_operands(ctx, args[builder.angle])
+        acute = True
+    component: int | None = None  # acos(n.z): the angle between n and the z axis
+    if operands is None:
+        found_component = acos_component_operand(ctx, args[builder.angle])
+        if found_component is None:
+            return None
+        acute = False
+        operands = (found_component[0], found_component[0])
+        component = found_component[1]
     pairs = _unit_pairs()
+    opposite = _opposite_pair()
+    if component is not None:
+        pairs, (opposite,) = _onto_axis(pairs, component), _onto_axis([opposite], component)
+
+    def bind(a: np.ndarray, b: np.ndarray) -> list[tuple[Node, np.ndarray]]:
+        return [(operands[0], a)] if component is not None else [(operands[0], a), (operands[1], b)]
+
     through: list[SeenThrough] = []
     signs = set()
+    stale = False
     # A file's own builder (with a definition) is judged by what it returns, below.
     normalizes = builder.definition is not None or builder.normalizes
-    opposite = _opposite_pair()
     for a, b in [*pairs, opposite]:
-        ev = Evaluator(ctx, [(operands[0], a), (operands[1], b)])
+        ev = Evaluator(ctx, bind(a, b))
         try:
             angle = ev.value(args[builder.angle])
             axis = ev.value(args[builder.axis])
         except _Unknown:
             return None
-        expected = np.arccos(np.clip(np.dot(a, b), -1.0, 1.0))
+        if acute:
+            expected = np.arcsin(np.clip(np.linalg.norm(np.cross(a, b)), -1.0, 1.0))
+        else:
+            expected = np.arccos(np.clip(np.dot(a, b), -1.0, 1.0))
         if builder.degrees:
             expected = np.degrees(expected)
-        if not isinstance(axis, np.ndarray) or axis.shape != (3,) or np.size(angle) != 1 or \
-                not np.isclose(float(np.asarray(angle).ravel()[0]), expected, atol=1e-9):
+        if not isinstance(axis, np.ndarray) or axis.shape != (3,) or np.size(angle) != 1:
+            return None
+        turn = float(np.asarray(angle).ravel()[0])
+        if np.isclose(turn, expected, atol=1e-9):
+            sign = 1.0
+        elif acute and np.isclose(turn, -expected, atol=1e-9):
+            # `-asin(length(cross(a, b)))` about a×b: the angle about the opposite axis (reported
+            # without a fix; a negated acos stays quiet, as before).
+            sign = -1.0
+        else:
             return None  # not the angle between a and b (capped, offset, scaled): another rotation
         if a is opposite[0]:
             continue  # a x b = 0: any perpendicular axis is right
-        direction = _normalize(np.cross(a, b))
+        direction = sign * _normalize(np.cross(a, b))
         with np.errstate(all="ignore"):
             length = np.linalg.norm(axis)
             unit = axis / length
         if not normalizes and not np.isclose(length, 1.0, atol=1e-9):
             return None  # a longer axis builds another rotation (a scaled quaternion) there
+        stale = stale or ev.stale
         if np.allclose(unit, direction, atol=1e-9):
             signs.add(True)
         elif np.allclose(unit, -direction, atol=1e-9):
@@ -742,7 +940,7 @@ def _builder_call(ctx: FileContext, call: Node, builder: Builder) -> Candidate |
         # A function of this file: what it returns decides the layout of the rewrite.
         values = []
         for a, b in pairs:
-            ev = Evaluator(ctx, [(operands[0], a), (operands[1], b)])
+            ev = Evaluator(ctx, bind(a, b))
             try:
                 values.append(np.atleast_1d(np.asarray(ev.value(call), dtype=float)))
             except _Unknown:
@@ -755,7 +953,8 @@ def _builder_call(ctx: FileContext, call: Node, builder: Builder) -> Candidate |
         else:
             layout = "opaque"
         type_text = return_type(builder.definition)
-    return Candidate(code, call, operands[0], operands[1], layout, forward, through, builder, type_text)
+    return Candidate(code, call, operands[0], operands[1], layout, forward, through, builder, type_text, acute, stale,
+                     component)
 
 
 def _value_candidates(ctx: FileContext) -> Iterator[Node]:
@@ -800,6 +999,7 @@ def _by_value(ctx: FileContext, node: Node) -> Candidate | None:
     pairs = _unit_pairs()
     values = []
     through: list[SeenThrough] = []
+    stale = False
     for a, b in pairs:
         ev = Evaluator(ctx, [(operands[0], a), (operands[1], b)])
         try:
@@ -807,12 +1007,14 @@ def _by_value(ctx: FileContext, node: Node) -> Candidate | None:
         except _Unknown:
             return None
         through = ev.through
+        stale = stale or ev.stale
     found = _layout(values, pairs)
     if found is None:
         return None
     layout, forward = found
     code = "NT202" if layout in ("wxyz", "xyzw") else "NT201"
-    return Candidate(code, node, operands[0], operands[1], layout, forward, through, None, _value_type(ctx, node))
+    return Candidate(code, node, operands[0], operands[1], layout, forward, through, None, _value_type(ctx, node),
+                     stale=stale)
 
 
 # --- fixes ----------------------------------------------------------------------------------
@@ -825,7 +1027,11 @@ _ANTIPARALLEL = ("the rotation is rebuilt from dot and cross alone: near anti-pa
 def _is_unit(ctx: FileContext, node: Node) -> bool:
     """Whether the value is known to be unit length: a normalize() (maybe through locals)."""
     resolved = ctx.matcher.resolved(node)
-    return resolved.type == "call_expression" and ctx.matcher.callee(resolved).name == "normalize"
+    if resolved.type != "call_expression":
+        return False
+    info = ctx.matcher.callee(resolved)
+    # `Eigen::Vector3f::UnitY()`: a coordinate axis.
+    return info.name == "normalize" or (not info.args and re.search(r"::Unit[XYZW]$", info.raw) is not None)
 
 
 def _reference_definition(ctx: FileContext, name: str) -> str | None:
@@ -876,6 +1082,19 @@ class Rewrite:
 
 def _rewrite(ctx: FileContext, c: Candidate) -> Rewrite:
     src, dst = text(c.source), text(c.target)
+    if c.acute:
+        return Rewrite("", DISPLAY, f"asin(|a×b|) is the angle between `{src}` and `{dst}` only where their dot is "
+                                    "≥ 0, beyond it the rotation turns by π minus it: where the rotation taking one "
+                                    "onto the other is meant, build it from the vectors (`notrig reference`); "
+                                    "else build it from cos = |a·b| and sin = |a×b| without the angle")
+    if c.component is not None:
+        axis = "xyz"[c.component]
+        return Rewrite("", DISPLAY, f"acos of a coordinate of `{src}` is its angle to the {axis} axis: build the "
+                                    f"rotation between `{src}` and the {axis} axis from the vectors (the reference "
+                                    "function, `notrig reference`), with the axis written in the library's type")
+    if c.stale:
+        return Rewrite("", DISPLAY, "the angle or the axis is computed from values changed before the rotation "
+                                    "is built: build the rotation from the vectors where they are computed")
     unit = _is_unit(ctx, c.source) and _is_unit(ctx, c.target)
     library = c.builder.library if c.builder is not None else _library_of_type(c.type_text)
     cpp = "std::" in ctx.dialect.namespaces
@@ -997,7 +1216,14 @@ def _shader_rewrite(ctx: FileContext, c: Candidate, src: str, dst: str, unit: bo
 
 def _finding(rule: Rule, ctx: FileContext, c: Candidate) -> Finding:
     rewrite = _rewrite(ctx, c)
-    what = f"`{' '.join(text(c.node).split())[:70]}`"
+    shown = c.node
+    if c.node.type in ("argument_list", "parameter_list"):
+        # `Eigen::AngleAxisf r(angle, axis)`: the constructor's arguments are replaced by the value.
+        if rewrite.content:
+            rewrite = Rewrite(f"({rewrite.content})", rewrite.applicability, rewrite.reason, rewrite.helper)
+        while shown.parent is not None and shown.type != "declaration":
+            shown = shown.parent
+    what = f"`{' '.join(text(shown).split())[:70]}`"
     if rewrite.content:
         message = f"Replace with `{rewrite.content}`"
     else:
@@ -1013,7 +1239,9 @@ def _finding(rule: Rule, ctx: FileContext, c: Candidate) -> Finding:
         fix = Fix(rewrite.applicability, message, edits, _dead(ctx, c.through), rewrite.reason)
     kind = "quaternion" if c.code == "NT202" else "rotation"
     suggestion = f", use `{rewrite.content}`" if rewrite.content else ""
-    text_ = f"A {kind} built through acos(dot(…)): {what} only undoes the angle{suggestion}"
+    through_ = "asin(length(cross(…)))" if c.acute else "acos of a coordinate" if c.component is not None else \
+        "acos(dot(…))"
+    text_ = f"A {kind} built through {through_}: {what} only undoes the angle{suggestion}"
     claims = [(s.value.start_byte, s.value.end_byte) for s in c.through if _contains_acos(ctx, s.value)]
     return ctx.finding(rule, c.node, text_, fix, claims)
 
