@@ -768,14 +768,30 @@ def _config_builders(ctx: FileContext, rule: type[Rule]) -> list[Builder]:
     return out
 
 
+_SCALAR_TYPE = re.compile(r"\b(?:float|double|half|Real|real|btScalar|f32|f64)\b")
+_ANGLE_PARAM = re.compile(r"(?i)^(?:angle|theta|phi|ang|rad|radians|deg|degrees|\w*_angle|angle_\w*)$")
+
+
+def _named_positions(params: list[tuple[str, str, Node]]) -> tuple[int, int, bool] | None:
+    """(angle, axis, degrees) positions of a file function whose parameters say it: one
+    floating-point parameter named for an angle (`angle`, `theta`, `deg`), one other named for
+    an axis (`rotate_vector(axis, angle, v, out)`); the others are anything."""
+    angles = [i for i, (t, n, _) in enumerate(params) if _SCALAR_TYPE.search(t) and _ANGLE_PARAM.match(n)]
+    axes = [i for i, (t, n, _) in enumerate(params) if "axis" in n.lower() and not _SCALAR_TYPE.search(t)]
+    if len(angles) != 1 or len(axes) != 1:
+        return None
+    return angles[0], axes[0], "deg" in params[angles[0]][1].lower()
+
+
 def _file_builders(ctx: FileContext) -> list[Builder]:
     out = []
     for name, definition in file_functions(ctx).items():
         lower = name.lower()
-        if "axis" not in lower or "angle" not in lower:
-            continue
         params = parameters(definition)
-        positions = _angle_param_index(params)
+        if "axis" in lower and "angle" in lower:
+            positions = _angle_param_index(params) or _named_positions(params)
+        else:
+            positions = _named_positions(params)
         if positions is None:
             continue
         angle, axis, degrees = positions

@@ -9,6 +9,7 @@ from decimal import Decimal, localcontext
 from dataclasses import dataclass
 from typing import ClassVar, cast
 
+from notrig.linter.dataflow import SeenThrough
 from notrig.linter.edits import fresh_name
 from notrig.linter.fixes import Applicability, Edit, Fix
 from notrig.linter.patterns import Match
@@ -462,23 +463,33 @@ class EulerFromDirection(Rule):
             if len(info.args) < 2 or info.constructor and not re.search(r"(?i)basis|quat|rot|mat|euler", info.raw):
                 continue
             angles: list[str] = []
+            through: list[SeenThrough] = []
             for arg in info.args:
-                base = self._angle_base(ctx, arg)
+                base = self._angle_base(ctx, arg, through)
                 if base is not None:
                     angles.append(base)
-            if len(angles) >= 2 and len(set(angles)) == 1:
+            if len(angles) >= 2 and len(set(angles)) == 1 and not self._angles_read_elsewhere(node, through):
                 yield self._finding(ctx, node, angles[0])
 
     @staticmethod
-    def _angle_base(ctx: FileContext, arg: Node) -> str | None:
+    def _angle_base(ctx: FileContext, arg: Node, through: list[SeenThrough]) -> str | None:
         for form in _YAW_PITCH:
             m = ctx.match(form, arg)
             if m is not None:
                 parts = [m.bindings[k] for k in ("p", "q") if k in m.bindings]
                 bases = {_vector_base(p) for p in parts}
                 if len(bases) == 1 and None not in bases:
+                    through.extend(m.through)
                     return bases.pop()
         return None
+
+    @staticmethod
+    def _angles_read_elsewhere(node: Node, through: list[SeenThrough]) -> bool:
+        """Whether a local holding yaw or pitch is also read outside the call (a pixel
+        coordinate, a printed heading): then the angles are wanted as angles."""
+        inside = [(node.start_byte, node.end_byte)] + [(s.value.start_byte, s.value.end_byte) for s in through]
+        return any(not any(a <= read.start_byte < b for a, b in inside)
+                   for s in through for read in s.reads)
 
     def _finding(self, ctx: FileContext, node: Node, base: str) -> Finding:
         helper = "trigfree::basis_from_direction" if ctx.dialect.name in ("cpp", "cuda") else "basis_from_direction"
