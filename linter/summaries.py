@@ -98,24 +98,41 @@ def _balanced(inner: str) -> bool:
 # summaries (most files of a tree are never parsed at all, linter/prefilter.py).
 # A `return` or `#define` line with a trig name (ending a word, so `btAcos`, `FMath::Sin` and
 # `ImCos` but not `cost` or `distance`), a unit conversion or pi: the files worth parsing for
-# summaries when no rule needs them (every other file costs a byte scan only).
-_DEFINITION_HINT = re.compile(
-    rb"(?:\breturn\b|#[ \t]*define[ \t]+\w+)[^;\n]*?"
-    rb"(?:(?i:(?:a|arc)?(?:sin|cos|tan)(?:h|2|f|l|d|pi)?)\b|(?i:rad|deg)\w*\s*\(|\bM_PI|(?i:\bpi\b)|3\.14159)",
-    re.MULTILINE)
-
-
+# summaries when no rule needs them (every other file costs a byte scan only). `\s` is any blank
+# but a newline: a match stays on its line. The line must also hold one of `_LINE_HINT`'s stems
+# (`M_PI_2` alone is not enough: `pi` must end a word there).
 _LINE_HINT = re.compile(rb"(?i:sin|cos|tan|rad|deg|pi\b|3\.14159)")
+_HINT_TAIL = (rb"[^;\n]*?(?:(?i:(?:a|arc)?(?:sin|cos|tan)(?:h|2|f|l|d|pi)?)\b|(?i:rad|deg)\w*[^\S\n]*\(|\bM_PI|"
+              rb"(?i:\bpi\b)|3\.14159)")
+_RETURN_HINT = re.compile(rb"return\b" + _HINT_TAIL)
+_DEFINE_HINT = re.compile(rb"#[ \t]*define[ \t]+\w" + _HINT_TAIL)
+_WORD_BYTES = frozenset(b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_")
 
 
 def might_define(src: bytes) -> bool:
     """Whether the file may define a function or macro worth summarizing (cheap, on bytes): a
-    trig-like stem first (a scan led by literals), then its line against the full hint."""
-    for hit in _LINE_HINT.finditer(src):
-        start = src.rfind(b"\n", 0, hit.start()) + 1
-        end = src.find(b"\n", hit.end())
-        if _DEFINITION_HINT.search(src, start, end if end >= 0 else len(src)) is not None:
-            return True
+    `return` or `#define` line with a trig-like stem on it (`_LINE_HINT`), followed on the same
+    statement by a trig name, a conversion or pi.
+
+    Each scan is led by a literal (`return`, `#`): a scan led by the stems, case-insensitive,
+    stopped at every `using`, `distance` and `gradient` of a file, and cost as much as parsing the
+    files it let through. The name of a macro is matched
+    by one word character, the rest of it by the line's scan: the same lines pass, without the
+    backtracking of `\w+` into a lazy scan."""
+    for pattern, bounded in ((_RETURN_HINT, True), (_DEFINE_HINT, False)):
+        pos = 0
+        while True:
+            hit = pattern.search(src, pos)
+            if hit is None:
+                break
+            begin = hit.start()
+            pos = begin + 1
+            if bounded and begin > 0 and src[begin - 1] in _WORD_BYTES:
+                continue
+            start = src.rfind(b"\n", 0, begin) + 1
+            end = src.find(b"\n", begin)
+            if _LINE_HINT.search(src, start, end if end >= 0 else len(src)) is not None:
+                return True
     return False
 
 
@@ -894,3 +911,4 @@ def configured(functions: Mapping[str, str] | Iterable[tuple[str, str]]) -> list
 
 
 __all__ = ["FunctionsOption", "Summary", "configured", "expansion_problem", "from_configuration", "merge", "summarize"]
+
