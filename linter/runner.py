@@ -25,7 +25,7 @@ from .config import DEFAULT_MAX_FILE_SIZE
 from .fixes import Fix, WriteError, apply_edits, choose, write_atomically
 from .headers import decide_by_includers
 from .languages import LANGUAGES, UNDECIDED, Language, language_of
-from .prefilter import Prefilter
+from .prefilter import Prefilter, _canonical
 from .rule import FileContext, Finding, LineIndex, Rule, arbitrate
 from .summaries import Summary, configured, merge, might_define, summary_aliases
 from .syntax import PURE, error_count
@@ -59,6 +59,9 @@ class FileResult:
     unsafe_fixes: bool = False  # whether unsafe fixes were on for this file (its config may say)
     # What the file's own functions and macros compute, as records (linter/summaries.py).
     summaries: list[tuple[str, str, int, str, str, str, str]] = field(default_factory=list)
+    # Whether its check parsed it for its rules (the prefilter let it through, or a suppression
+    # comment); None when it was not checked here (a cache hit).
+    parsed: bool | None = field(default=None, compare=False, repr=False)
     # The reference header (`reference-path`) that this file's fixes include and --fix wrote,
     # or with --diff would write, because it was missing.
     created: list[str] = field(default_factory=list)
@@ -376,8 +379,10 @@ def _check_bytes(raw: bytes, language_name: str, options: CheckOptions, result: 
         result.warnings.append(f"{path}: skipped: not valid {encoding.codec}")
         return []
     given = given_summaries(options.rule_options)
+    result.parsed = True
     if not prefilter(options.enabled).wanted(src, summary_aliases(given) if given else None) and \
             _SUPPRESSION_MARK not in src:
+        result.parsed = False
         if might_define(src) and prefilter(options.enabled).rules:  # a wrapper the run's other files may call
             result.summaries = _summaries_of(src, LANGUAGES[language_of(language_name, src)], options, path)
         return []
@@ -608,26 +613,49 @@ def _callers_of_run_summaries(tasks: Sequence[tuple[str, str, CheckOptions]],
             spelled.add(parts[-1].encode())
     if not spelled:
         return []
-    # Led by the names' literals (a leading `\w+::` would be tried at every byte); the word
-    # boundary before an unqualified name is checked on the match.
-    words = re.compile(rb"(" + b"|".join(re.escape(n) for n in sorted(spelled, key=len, reverse=True)) +
-                       rb")\s*\(")
+    # One regex per first word (`numext::` for every `numext::` name), led by its literal: a file
+    # without the word costs one substring search, and no regex tries an alternation of every
+    # name at every byte. The word boundary before a name is checked on the match.
+    groups: dict[bytes, list[bytes]] = {}
+    for word in spelled:
+        head = word.split(b"::")[0] + b"::" if b"::" in word else word
+        groups.setdefault(head, []).append(word[len(head):])
+    scans = [(head, re.compile(rb"(" + re.escape(head) + rb"(?:" +
+                               b"|".join(re.escape(r) for r in sorted(rests, key=len, reverse=True)) + rb"))\s*\("))
+             for head, rests in sorted(groups.items())]
     tails: dict[str, list[Summary]] = {}
     for name, summary in table.items():
         tails.setdefault(name.split("::")[-1], []).append(summary)
+    # The run's names that can make a file parsed that was not: what the prefilter reads as a
+    # needed call only through a summary (`pasin`, whose meaning calls asin; not `sin` itself,
+    # nor `sinf`, whose own spelling is a needed name, which decides first: prefilter._canonical).
+    # A file that holds none of them, and that its first check did not parse, would not be parsed
+    # by a second one either: it keeps its first result (no finding), and is not read twice.
+    aliases = summary_aliases(table.values())
+    promoting: dict[int, tuple[bytes, ...]] = {}
+    for _, _, options in tasks:
+        if id(options) not in promoting:
+            needed = prefilter(options.enabled).names
+            promoting[id(options)] = tuple(sorted(
+                key for key, means in aliases.items()
+                if means & needed and not any(form in needed for form in _canonical(key))))
     again: list[tuple[str, str, CheckOptions]] = []
     with_summaries: dict[tuple[int, tuple[str, ...]], CheckOptions] = {}
     for path, language, options in tasks:
         result = by_path.get(path)
-        if result is None or result.error is not None:
+        if result is None or result.error is not None or (result.parsed is False and not promoting[id(options)]):
             continue
         try:
             with open(path, "rb") as handle:
                 raw = handle.read(options.max_file_size + 1)
         except OSError:
             continue
+        parsed = result.parsed if result.parsed is not None else _parsed_with(raw, options)
+        if not parsed and not any(key in raw for key in promoting[id(options)]):
+            continue
         own = {r[0] for r in result.summaries}
-        called = {m.group(1).decode("utf-8", "surrogateescape").split("::")[-1] for m in words.finditer(raw)
+        called = {m.group(1).decode("utf-8", "surrogateescape").split("::")[-1]
+                  for head, scan in scans if head in raw for m in scan.finditer(raw)
                   if m.start() == 0 or not (raw[m.start() - 1:m.start()].isalnum() or
                                             raw[m.start() - 1:m.start()] == b"_")} - own
         if not called:
@@ -640,8 +668,26 @@ def _callers_of_run_summaries(tasks: Sequence[tuple[str, str, CheckOptions]],
             extended = with_summaries[key] = replace(
                 options, rule_options=tuple(sorted((*options.rule_options, (RUN_SUMMARIES, records)),
                                                    key=lambda kv: kv[0])))
+        if not _parsed_with(raw, extended):
+            continue
         again.append((path, language, extended))
     return again
+
+
+def _parsed_with(raw: bytes, options: CheckOptions) -> bool:
+    """Whether a check of `raw` under `options` parses the file for its rules (what _check_bytes
+    decides first). A file it does not parse gets no finding, with the run's summaries or
+    without them: checking it again would only redo its own summaries, which no file reads
+    after this second round. A file that cannot be decoded here is checked again, as before."""
+    encoding = detect_encoding(raw)
+    try:
+        src = encoding.decode(raw)
+    except UnicodeDecodeError:
+        return True
+    if _SUPPRESSION_MARK in src:
+        return True
+    given = given_summaries(options.rule_options)
+    return prefilter(options.enabled).wanted(src, summary_aliases(given) if given else None)
 
 
 def check(tasks: Sequence[tuple[str, str, CheckOptions]], jobs: int, cache: Cache | None = None) -> Iterator[FileResult]:

@@ -118,7 +118,7 @@ def might_define(src: bytes) -> bool:
     stopped at every `using`, `distance` and `gradient` of a file, and cost as much as parsing the
     files it let through. The name of a macro is matched
     by one word character, the rest of it by the line's scan: the same lines pass, without the
-    backtracking of `\w+` into a lazy scan."""
+    backtracking of `\\w+` into a lazy scan."""
     for pattern, bounded in ((_RETURN_HINT, True), (_DEFINE_HINT, False)):
         pos = 0
         while True:

@@ -142,3 +142,26 @@ def test_summarize_reports_where_it_found_each() -> None:
     ctx = FileContext(lang, data, lang.parser().parse(data), path="lib.h")
     (summary,) = summarize(ctx, "lib.h")
     assert summary.origin == "lib.h:3"
+
+
+def test_the_second_round_checks_again_only_files_a_summary_can_change(tmp_path: Path) -> None:
+    from notrig.linter.runner import CheckOptions, check, _callers_of_run_summaries
+    from notrig.rules import RULES
+
+    (tmp_path / "lib.h").write_text("static inline float maxi(float a, float b) { return fmaxf(a, b); }\n"
+                                    "static inline float my_acos(float x) { return acosf(x); }\n")
+    # Calls maxi only: the prefilter passes it over with maxi's summary too (max is no rule's need).
+    (tmp_path / "quiet.c").write_text("float f(float a) { return maxi(a, 0.0f); }\n")
+    # Calls a trig function: parsed in the first round, so maxi's summary may change its findings.
+    (tmp_path / "trig.c").write_text("float g(float a) { return acosf(maxi(a, 0.0f)); }\n")
+    # Calls my_acos only: not parsed in the first round, parsed once my_acos is known to be acos.
+    (tmp_path / "only_wrapped.c").write_text("float k(float c) { return my_acos(c); }\n")
+    options = CheckOptions(frozenset(r.code for r in RULES if r.default_enabled))
+    tasks = [(str(tmp_path / n), "c", options) for n in ("lib.h", "only_wrapped.c", "quiet.c", "trig.c")]
+    results = list(check(tasks, 1))
+    assert [r.parsed for r in results] == [True, False, False, True]
+    again = [Path(path).name for path, _, _ in _callers_of_run_summaries(tasks, results)]
+    assert again == ["only_wrapped.c", "trig.c"]
+    for result in results:
+        result.parsed = None  # as a cache hit has it: decided from the bytes again
+    assert [Path(path).name for path, _, _ in _callers_of_run_summaries(tasks, results)] == again
