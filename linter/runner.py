@@ -650,9 +650,8 @@ def _callers_of_run_summaries(tasks: Sequence[tuple[str, str, CheckOptions]],
                 raw = handle.read(options.max_file_size + 1)
         except OSError:
             continue
-        parsed = result.parsed if result.parsed is not None else _parsed_with(raw, options)
-        if not parsed and not any(key in raw for key in promoting[id(options)]):
-            continue
+        if result.parsed is False and not any(key in raw for key in promoting[id(options)]):
+            continue  # (a cache hit does not say: the test below decides, after the names)
         own = {r[0] for r in result.summaries}
         called = {m.group(1).decode("utf-8", "surrogateescape").split("::")[-1]
                   for head, scan in scans if head in raw for m in scan.finditer(raw)
