@@ -673,6 +673,12 @@ class FunctionFacts:
     def see_through(self, ident: Node, impure: bool = False) -> SeenThrough | None:
         """The value `ident` holds, when one definition (or several that agree) reaches it and
         what the value read still holds; `impure`: also a value that calls something impure."""
+        if ident.type == "identifier" and self.resolve(ident) is None:
+            # Not a local or parameter: the walk keys it as a global (or not at all), whose
+            # definitions are never looked through, so only its declaration can answer (a
+            # constant global). No walk is needed to say so: constants.constant_of asks this of
+            # every name an expression reads, in functions no rule looks into.
+            return self._see_through_declaration(ident)
         reaching = self.reaching
         if reaching is not None and ident.id in reaching.uses:
             return self._see_through_definitions(ident, reaching, impure)
