@@ -224,9 +224,22 @@ class FileContext:
             probe = FileContext(self.language, self.src, self.tree, self.options, self.path, table.values(), local=False)
             found = merge([*given.values(), *summarize(probe, self.path)])
             if found.keys() == table.keys():
+                if found == table:
+                    self._adopt(probe)
                 return found
             table = found
         return table
+
+    def _adopt(self, probe: "FileContext") -> None:
+        """Take over what the last round of `summaries` worked out, when its probe knew exactly
+        the summaries this context ends with: its callees, dataflow and matcher are what this
+        context would compute again (reaching definitions of every function a summary read)."""
+        if self._callees or "facts" in self.__dict__ or "matcher" in self.__dict__:
+            return  # this context has started its own: keep them apart
+        self._callees = probe._callees
+        for name in ("facts", "matcher"):
+            if name in probe.__dict__:
+                self.__dict__[name] = probe.__dict__[name]
 
     @cached_property
     def project(self) -> dict[str, tuple[Function, Spelling]]:
