@@ -110,6 +110,7 @@ class ReachingDefinitions:
         self.definitions: list[Definition] = []
         self.by_node: dict[int, Definition] = {}  # a defining node (declarator/assignment) -> its definition
         self.escaped: set[int] = set()  # id() of escaped variables
+        self._in_memory: dict[Key, bool] = {}
         self.targets: set[int] = set()  # identifiers that are only written (`x` of `x = …`)
         self._preproc = 0
         self._breaks: list[list[State]] = []
@@ -187,6 +188,14 @@ class ReachingDefinitions:
 
     def _based_in_memory(self, key: Key) -> bool:
         """Whether memory writes (unknown calls, stores through pointers) may change `key`."""
+        # Asked for every key of the state at every unknown call: remembered per key (what it
+        # reads, the escapes, is settled before the walk starts).
+        known = self._in_memory.get(key)
+        if known is None:
+            known = self._in_memory[key] = self._based_in_memory_uncached(key)
+        return known
+
+    def _based_in_memory_uncached(self, key: Key) -> bool:
         while isinstance(key, tuple) and key[0] == "path":
             key = key[1]
         if isinstance(key, tuple) and key[0] == "global":
