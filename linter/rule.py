@@ -187,6 +187,11 @@ class FileContext:
         given = list(summaries)
         self._given = given if any(s.origin == "configuration" for s in given) else [*given, *_configured(self.options)]
         self._local = local
+        # What the project's functions could change here (linter/runner.py's second round): the
+        # callees looked up (as syntax.callee looks a name up in the project) by this context and
+        # by the rounds of its summaries, and the sets of names `calls` was asked for.
+        self.asked: set[str] = set()
+        self.wanted: set[frozenset[str | None]] = set()
 
     def shared(self, key: str, compute: "Callable[[], T]") -> "T":
         """A value computed once per file and shared by the rules that ask for it under the same
@@ -222,6 +227,7 @@ class FileContext:
         table = dict(given)
         for _ in range(3):
             probe = FileContext(self.language, self.src, self.tree, self.options, self.path, table.values(), local=False)
+            probe.asked = self.asked
             found = merge([*given.values(), *summarize(probe, self.path)])
             if found.keys() == table.keys():
                 if found == table:
@@ -246,7 +252,9 @@ class FileContext:
         return {name: (s.entry(), s.spelling) for name, s in self.summaries.items()}
 
     def _resolve(self, node: Node) -> Callee:
-        return callee(node, self.dialect, self.project)
+        info = callee(node, self.dialect, self.project)
+        self.asked.add(info.raw)
+        return info
 
     def callee(self, node: Node) -> Callee:
         """`syntax.callee(node)`, worked out once per call of this file."""
@@ -272,6 +280,7 @@ class FileContext:
         """Calls of the canonical functions `names` (None: calls of unknown functions and
         constructors), in source order."""
         wanted = frozenset(names)
+        self.wanted.add(wanted)
         nodes = self._calls.get(wanted)
         if nodes is None:
             nodes = []

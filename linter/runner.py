@@ -62,6 +62,11 @@ class FileResult:
     # Whether its check parsed it for its rules (the prefilter let it through, or a suppression
     # comment); None when it was not checked here (a cache hit).
     parsed: bool | None = field(default=None, compare=False, repr=False)
+    # What the run's summaries could change in its check (Analysis.asked, .wanted, .language);
+    # asked is None when unknown (a cache hit, a fix, a check that stopped early).
+    asked: frozenset[str] | None = field(default=None, compare=False, repr=False)
+    wanted: frozenset[frozenset[str | None]] = field(default=frozenset(), compare=False, repr=False)
+    language: str = field(default="", compare=False, repr=False)
     # The reference header (`reference-path`) that this file's fixes include and --fix wrote,
     # or with --diff would write, because it was missing.
     created: list[str] = field(default_factory=list)
@@ -143,6 +148,11 @@ class Analysis:
     skipped: list[str] = field(default_factory=list)  # a rule gave up on input too deep for it
     # What the file's own functions and macros compute (linter/summaries.py), for the run.
     summaries: list[Summary] = field(default_factory=list)
+    # What the run's summaries could change (FileContext.asked, .wanted) and the language the
+    # file was read as; None when the rules did not read it.
+    asked: frozenset[str] | None = None
+    wanted: frozenset[frozenset[str | None]] = frozenset()
+    language: str = ""
 
 
 def analyze(src: bytes, language: Language, enabled: frozenset[str], path: str = "",
@@ -186,7 +196,9 @@ def analyze(src: bytes, language: Language, enabled: frozenset[str], path: str =
         if check_unused:
             findings.extend(suppress.unused(suppressions, enabled, src, lines, unused.code, unused.name))
             findings.sort(key=lambda f: (f.start, f.code))
-    return Analysis(findings, tree, errors, skipped, exported(ctx, path) if might_define(src) else [])
+    summaries = exported(ctx, path) if might_define(src) else []
+    return Analysis(findings, tree, errors, skipped, summaries, frozenset(ctx.asked), frozenset(ctx.wanted),
+                    language.name)
 
 
 RUN_SUMMARIES = "__summaries"  # the rule option that carries the run's summaries a file calls
@@ -415,6 +427,8 @@ def _check_bytes(raw: bytes, language_name: str, options: CheckOptions, result: 
         return [result.error]
     result.findings = analysis.findings
     result.summaries = [x.as_record() for x in analysis.summaries]
+    if not options.fix and not analysis.internal_errors:
+        result.asked, result.wanted, result.language = analysis.asked, analysis.wanted, analysis.language
     result.warnings.extend(analysis.skipped)
     if analysis.internal_errors:
         # An error, not a warning: the file's report is incomplete, so the run must not pass.
@@ -667,10 +681,47 @@ def _callers_of_run_summaries(tasks: Sequence[tuple[str, str, CheckOptions]],
             extended = with_summaries[key] = replace(
                 options, rule_options=tuple(sorted((*options.rule_options, (RUN_SUMMARIES, records)),
                                                    key=lambda kv: kv[0])))
-        if not _parsed_with(raw, extended):
+        if not _parsed_with(raw, extended) or _unchanged_by(raw, result, options, extended):
             continue
         again.append((path, language, extended))
     return again
+
+
+def _unchanged_by(raw: bytes, result: FileResult, options: CheckOptions, extended: CheckOptions) -> bool:
+    """Whether checking the file again under `extended` (its options and the run's summaries of
+    the names it calls) must give the result it has: the rules would run as they ran.
+
+    The project's functions reach a check only through syntax.callee, which looks a callee up
+    in them by its name as written (FileContext._resolve), and through the names FileContext.calls
+    considers. As long as no answer differs, a second check asks the same questions in the same
+    order (and its summaries come out as they did): an answer can differ only for a callee
+    spelled as one of the summaries' names, which the first check did not look up (`asked`);
+    and `calls` considers the summaries' own names only for a set of names their meaning is in,
+    when the name's spelling alone would not (rule._tail_may_be). The prefilter's choice of
+    rules must be the same too."""
+    if result.asked is None or not result.language:
+        return False
+    records = [Summary.from_record(r) for key, value in extended.rule_options if key == RUN_SUMMARIES
+               and isinstance(value, tuple) for r in value]
+    if any(s.name in result.asked for s in records):
+        return False
+    from .rule import _tail_may_be
+
+    dialect = LANGUAGES[result.language].dialect
+    for s in records:
+        entry, tail = s.entry(), s.name.split("::")[-1]
+        for wanted in result.wanted:
+            if (entry.head in wanted or entry.means in wanted or (None in wanted and entry.head is None)) and \
+                    not _tail_may_be(tail, dialect, wanted):
+                return False
+    try:
+        src = detect_encoding(raw).decode(raw)
+    except UnicodeDecodeError:
+        return False
+    before, after = given_summaries(options.rule_options), given_summaries(extended.rule_options)
+    chosen = prefilter(options.enabled)
+    return chosen.active(src, summary_aliases(before) if before else None) == \
+        chosen.active(src, summary_aliases(after) if after else None)
 
 
 def _parsed_with(raw: bytes, options: CheckOptions) -> bool:

@@ -152,16 +152,32 @@ def test_the_second_round_checks_again_only_files_a_summary_can_change(tmp_path:
                                     "static inline float my_acos(float x) { return acosf(x); }\n")
     # Calls maxi only: the prefilter passes it over with maxi's summary too (max is no rule's need).
     (tmp_path / "quiet.c").write_text("float f(float a) { return maxi(a, 0.0f); }\n")
-    # Calls a trig function: parsed in the first round, so maxi's summary may change its findings.
+    # Calls a trig function: parsed in the first round, which looked maxi up: its summary may
+    # change the findings.
     (tmp_path / "trig.c").write_text("float g(float a) { return acosf(maxi(a, 0.0f)); }\n")
+    # Parsed in the first round, which looked up no callee spelled as a summary's name (the
+    # project's names are looked up as written: `other::maxi` is not `maxi`): the second round
+    # would run as the first ran.
+    (tmp_path / "untouched.cpp").write_text("float u(float a) { return std::acos(a); }\n"
+                                            "float v(float a, float b) { return other::maxi(a, b); }\n")
     # Calls my_acos only: not parsed in the first round, parsed once my_acos is known to be acos.
     (tmp_path / "only_wrapped.c").write_text("float k(float c) { return my_acos(c); }\n")
     options = CheckOptions(frozenset(r.code for r in RULES if r.default_enabled))
-    tasks = [(str(tmp_path / n), "c", options) for n in ("lib.h", "only_wrapped.c", "quiet.c", "trig.c")]
+    tasks = [(str(tmp_path / n), "cpp" if n.endswith(".cpp") else "c", options)
+             for n in ("lib.h", "only_wrapped.c", "quiet.c", "trig.c", "untouched.cpp")]
     results = list(check(tasks, 1))
-    assert [r.parsed for r in results] == [True, False, False, True]
+    assert [r.parsed for r in results] == [True, False, False, True, True]
     again = [Path(path).name for path, _, _ in _callers_of_run_summaries(tasks, results)]
     assert again == ["only_wrapped.c", "trig.c"]
     for result in results:
-        result.parsed = None  # as a cache hit has it: decided from the bytes again
-    assert [Path(path).name for path, _, _ in _callers_of_run_summaries(tasks, results)] == again
+        result.parsed = result.asked = None  # as a cache hit has them: decided from the bytes again
+    again = [Path(path).name for path, _, _ in _callers_of_run_summaries(tasks, results)]
+    assert again == ["only_wrapped.c", "trig.c", "untouched.cpp"]
+
+
+def test_a_parsed_file_whose_finding_needs_a_wrapper_of_another_file(tmp_path: Path) -> None:
+    (tmp_path / "lib.h").write_text("static inline float my_acos(float x) { return acosf(x); }\n")
+    (tmp_path / "use.c").write_text("float f(float c) { return cosf(my_acos(c)) + sinf(c); }\n")
+    proc = _run("check", "--no-cache", "--output-format", "json", ".", cwd=tmp_path)
+    assert [(f["filename"].split("/")[-1], f["code"]) for f in json.loads(proc.stdout)] == [("use.c", "NT101")], \
+        proc.stderr
