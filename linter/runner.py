@@ -25,7 +25,7 @@ from .config import DEFAULT_MAX_FILE_SIZE
 from .fixes import Fix, WriteError, apply_edits, choose, write_atomically
 from .headers import decide_by_includers
 from .languages import LANGUAGES, UNDECIDED, Language, language_of
-from .prefilter import Prefilter
+from .prefilter import Prefilter, _canonical
 from .rule import FileContext, Finding, LineIndex, Rule, arbitrate
 from .summaries import Summary, configured, merge, might_define, summary_aliases
 from .syntax import PURE, error_count
@@ -59,6 +59,14 @@ class FileResult:
     unsafe_fixes: bool = False  # whether unsafe fixes were on for this file (its config may say)
     # What the file's own functions and macros compute, as records (linter/summaries.py).
     summaries: list[tuple[str, str, int, str, str, str, str]] = field(default_factory=list)
+    # Whether its check parsed it for its rules (the prefilter let it through, or a suppression
+    # comment); None when it was not checked here (a cache hit).
+    parsed: bool | None = field(default=None, compare=False, repr=False)
+    # What the run's summaries could change in its check (Analysis.asked, .wanted, .language);
+    # asked is None when unknown (a cache hit, a fix, a check that stopped early).
+    asked: frozenset[str] | None = field(default=None, compare=False, repr=False)
+    wanted: frozenset[frozenset[str | None]] = field(default=frozenset(), compare=False, repr=False)
+    language: str = field(default="", compare=False, repr=False)
     # The reference header (`reference-path`) that this file's fixes include and --fix wrote,
     # or with --diff would write, because it was missing.
     created: list[str] = field(default_factory=list)
@@ -140,6 +148,11 @@ class Analysis:
     skipped: list[str] = field(default_factory=list)  # a rule gave up on input too deep for it
     # What the file's own functions and macros compute (linter/summaries.py), for the run.
     summaries: list[Summary] = field(default_factory=list)
+    # What the run's summaries could change (FileContext.asked, .wanted) and the language the
+    # file was read as; None when the rules did not read it.
+    asked: frozenset[str] | None = None
+    wanted: frozenset[frozenset[str | None]] = frozenset()
+    language: str = ""
 
 
 def analyze(src: bytes, language: Language, enabled: frozenset[str], path: str = "",
@@ -183,7 +196,9 @@ def analyze(src: bytes, language: Language, enabled: frozenset[str], path: str =
         if check_unused:
             findings.extend(suppress.unused(suppressions, enabled, src, lines, unused.code, unused.name))
             findings.sort(key=lambda f: (f.start, f.code))
-    return Analysis(findings, tree, errors, skipped, exported(ctx, path) if might_define(src) else [])
+    summaries = exported(ctx, path) if might_define(src) else []
+    return Analysis(findings, tree, errors, skipped, summaries, frozenset(ctx.asked), frozenset(ctx.wanted),
+                    language.name)
 
 
 RUN_SUMMARIES = "__summaries"  # the rule option that carries the run's summaries a file calls
@@ -376,8 +391,10 @@ def _check_bytes(raw: bytes, language_name: str, options: CheckOptions, result: 
         result.warnings.append(f"{path}: skipped: not valid {encoding.codec}")
         return []
     given = given_summaries(options.rule_options)
+    result.parsed = True
     if not prefilter(options.enabled).wanted(src, summary_aliases(given) if given else None) and \
             _SUPPRESSION_MARK not in src:
+        result.parsed = False
         if might_define(src) and prefilter(options.enabled).rules:  # a wrapper the run's other files may call
             result.summaries = _summaries_of(src, LANGUAGES[language_of(language_name, src)], options, path)
         return []
@@ -410,6 +427,8 @@ def _check_bytes(raw: bytes, language_name: str, options: CheckOptions, result: 
         return [result.error]
     result.findings = analysis.findings
     result.summaries = [x.as_record() for x in analysis.summaries]
+    if not options.fix and not analysis.internal_errors:
+        result.asked, result.wanted, result.language = analysis.asked, analysis.wanted, analysis.language
     result.warnings.extend(analysis.skipped)
     if analysis.internal_errors:
         # An error, not a warning: the file's report is incomplete, so the run must not pass.
@@ -611,32 +630,56 @@ def _callers_of_run_summaries(tasks: Sequence[tuple[str, str, CheckOptions]],
             spelled.add(parts[-1].encode())
     if not spelled and not read:
         return []
-    # Led by the names' literals (a leading `\w+::` would be tried at every byte); the word
-    # boundary before an unqualified name is checked on the match.
-    alternatives = [rb"(" + b"|".join(re.escape(n) for n in sorted(names, key=len, reverse=True)) + rb")" + after
-                    for names, after in ((spelled, rb"\s*\("), (read, rb"\b")) if names]
-    words = re.compile(b"|".join(alternatives))
-    read_group = len(alternatives) if read else 0
+    # One regex per first word (`numext::` for every `numext::` name), led by its literal: a file
+    # without the word costs one substring search, and no regex tries an alternation of every
+    # name at every byte. The word boundary before a name is checked on the match.
+    groups: dict[bytes, list[bytes]] = {}
+    for word in spelled:
+        head = word.split(b"::")[0] + b"::" if b"::" in word else word
+        groups.setdefault(head, []).append(word[len(head):])
+    scans = [(head, re.compile(rb"(" + re.escape(head) + rb"(?:" +
+                               b"|".join(re.escape(r) for r in sorted(rests, key=len, reverse=True)) + rb"))\s*\("))
+             for head, rests in sorted(groups.items())]
+    # Constants are read, not called: a name of one on a line that computes trigonometry.
+    constants = re.compile(rb"(" + b"|".join(re.escape(n) for n in sorted(read, key=len, reverse=True)) + rb")\b") \
+        if read else None
     tails: dict[str, list[Summary]] = {}
     for name, summary in table.items():
         tails.setdefault(name.split("::")[-1], []).append(summary)
+    # The run's names that can make a file parsed that was not: what the prefilter reads as a
+    # needed call only through a summary (`pasin`, whose meaning calls asin; not `sin` itself,
+    # nor `sinf`, whose own spelling is a needed name, which decides first: prefilter._canonical).
+    # A file that holds none of them, and that its first check did not parse, would not be parsed
+    # by a second one either: it keeps its first result (no finding), and is not read twice.
+    aliases = summary_aliases(table.values())
+    promoting: dict[int, tuple[bytes, ...]] = {}
+    for _, _, options in tasks:
+        if id(options) not in promoting:
+            needed = prefilter(options.enabled).names
+            promoting[id(options)] = tuple(sorted(
+                key for key, means in aliases.items()
+                if means & needed and not any(form in needed for form in _canonical(key))))
     again: list[tuple[str, str, CheckOptions]] = []
     with_summaries: dict[tuple[int, tuple[str, ...]], CheckOptions] = {}
     for path, language, options in tasks:
         result = by_path.get(path)
-        if result is None or result.error is not None:
+        if result is None or result.error is not None or (result.parsed is False and not promoting[id(options)]):
             continue
         try:
             with open(path, "rb") as handle:
                 raw = handle.read(options.max_file_size + 1)
         except OSError:
             continue
+        if result.parsed is False and not any(key in raw for key in promoting[id(options)]):
+            continue  # (a cache hit does not say: the test below decides, after the names)
         own = {r[0] for r in result.summaries}
-        called = {next(g for g in m.groups() if g).decode("utf-8", "surrogateescape").split("::")[-1]
-                  for m in words.finditer(raw)
-                  if (m.start() == 0 or not (raw[m.start() - 1:m.start()].isalnum() or
-                                             raw[m.start() - 1:m.start()] == b"_"))
-                  and (m.lastindex != read_group or _trig_line(raw, m.start()))} - own
+        called = {m.group(1).decode("utf-8", "surrogateescape").split("::")[-1]
+                  for head, scan in scans if head in raw for m in scan.finditer(raw)
+                  if _word_start(raw, m.start())} - own
+        read_here = {m.group(1).decode("utf-8", "surrogateescape")
+                     for m in (constants.finditer(raw) if constants is not None else ())
+                     if _word_start(raw, m.start()) and _trig_line(raw, m.start())} - own
+        called |= read_here
         if not called:
             continue
         names = tuple(sorted(called))
@@ -647,6 +690,10 @@ def _callers_of_run_summaries(tasks: Sequence[tuple[str, str, CheckOptions]],
             extended = with_summaries[key] = replace(
                 options, rule_options=tuple(sorted((*options.rule_options, (RUN_SUMMARIES, records)),
                                                    key=lambda kv: kv[0])))
+        # A constant of another file reaches a check through the constant evaluator, not through
+        # a callee lookup that `asked` records: a file reading one is always checked again.
+        if not _parsed_with(raw, extended) or (not read_here and _unchanged_by(raw, result, options, extended)):
+            continue
         again.append((path, language, extended))
     return again
 
@@ -660,6 +707,64 @@ def _trig_line(raw: bytes, at: int) -> bool:
     start = raw.rfind(b"\n", 0, at) + 1
     end = raw.find(b"\n", at)
     return _TRIG_WORD.search(raw, start, end if end >= 0 else len(raw)) is not None
+
+
+def _word_start(raw: bytes, at: int) -> bool:
+    """Whether a match at `at` starts a word (no letter, digit or `_` before it)."""
+    return at == 0 or not (raw[at - 1:at].isalnum() or raw[at - 1:at] == b"_")
+
+
+def _unchanged_by(raw: bytes, result: FileResult, options: CheckOptions, extended: CheckOptions) -> bool:
+    """Whether checking the file again under `extended` (its options and the run's summaries of
+    the names it calls) must give the result it has: the rules would run as they ran.
+
+    The project's functions reach a check only through syntax.callee, which looks a callee up
+    in them by its name as written (FileContext._resolve), and through the names FileContext.calls
+    considers. As long as no answer differs, a second check asks the same questions in the same
+    order (and its summaries come out as they did): an answer can differ only for a callee
+    spelled as one of the summaries' names, which the first check did not look up (`asked`);
+    and `calls` considers the summaries' own names only for a set of names their meaning is in,
+    when the name's spelling alone would not (rule._tail_may_be). The prefilter's choice of
+    rules must be the same too."""
+    if result.asked is None or not result.language:
+        return False
+    records = [Summary.from_record(r) for key, value in extended.rule_options if key == RUN_SUMMARIES
+               and isinstance(value, tuple) for r in value]
+    if any(s.name in result.asked for s in records):
+        return False
+    from .rule import _tail_may_be
+
+    dialect = LANGUAGES[result.language].dialect
+    for s in records:
+        entry, tail = s.entry(), s.name.split("::")[-1]
+        for wanted in result.wanted:
+            if (entry.head in wanted or entry.means in wanted or (None in wanted and entry.head is None)) and \
+                    not _tail_may_be(tail, dialect, wanted):
+                return False
+    try:
+        src = detect_encoding(raw).decode(raw)
+    except UnicodeDecodeError:
+        return False
+    before, after = given_summaries(options.rule_options), given_summaries(extended.rule_options)
+    chosen = prefilter(options.enabled)
+    return chosen.active(src, summary_aliases(before) if before else None) == \
+        chosen.active(src, summary_aliases(after) if after else None)
+
+
+def _parsed_with(raw: bytes, options: CheckOptions) -> bool:
+    """Whether a check of `raw` under `options` parses the file for its rules (what _check_bytes
+    decides first). A file it does not parse gets no finding, with the run's summaries or
+    without them: checking it again would only redo its own summaries, which no file reads
+    after this second round. A file that cannot be decoded here is checked again, as before."""
+    encoding = detect_encoding(raw)
+    try:
+        src = encoding.decode(raw)
+    except UnicodeDecodeError:
+        return True
+    if _SUPPRESSION_MARK in src:
+        return True
+    given = given_summaries(options.rule_options)
+    return prefilter(options.enabled).wanted(src, summary_aliases(given) if given else None)
 
 
 def check(tasks: Sequence[tuple[str, str, CheckOptions]], jobs: int, cache: Cache | None = None) -> Iterator[FileResult]:
