@@ -24,8 +24,8 @@ from tree_sitter import Language, Node
 
 from .languages import Dialect
 from .syntax import (
-    METHODS, PURE, VALUE_TYPE, Callee, callee, is_pure, iter_descendants, nodes_of_types, reparse_expression,
-    strip_parens, text,
+    METHODS, PURE, VALUE_TYPE, Callee, binary_operator, callee, is_pure, iter_descendants, nodes_of_types,
+    number_value, reparse_expression, strip_parens, text,
 )
 from .values import Definition, ReachingDefinitions, Unstructured
 
@@ -112,6 +112,9 @@ class SeenThrough:
     # The value calls something impure (`acos(1 - 2*rand01())`): a fix may not evaluate it again,
     # only move the impure part into a local of its own (see FileContext.hoist).
     impure: bool = False
+    # The read sees the value clamped by if-statements that assign the bounds (`if (d > 1) d = 1;`):
+    # (lower, upper), either None when that side is not clamped (FunctionFacts.clamped_through).
+    clamp: tuple[float | None, float | None] | None = None
 
     @property
     def reads(self) -> list[Node]:
@@ -378,6 +381,11 @@ class FileFacts:
             return None
         return facts.see_through(ident, impure)
 
+    def clamped_through(self, ident: Node) -> SeenThrough | None:
+        """The value `ident` holds clamped by if-statements (FunctionFacts.clamped_through)."""
+        facts = self.facts_for(ident) if ident.type == "identifier" else None
+        return facts.clamped_through(ident) if facts is not None else None
+
 
 class FunctionFacts:
     """Variables, reads, writes and loops of one function."""
@@ -636,6 +644,17 @@ class FunctionFacts:
         """The arguments (and receiver) a call may write."""
         return self._written_arguments(call)
 
+    def value_is_pure(self, value: Node) -> bool:
+        """is_pure, or every call in `value` is one call_is_pure accepts (a project function the
+        summaries read as a pure wrapper: `aux::clamp`, `pcl::ihs::clamp`)."""
+        if is_pure(value, self.file.dialect):
+            return True
+        for sub in iter_descendants(value):
+            if sub.type in ("assignment_expression", "update_expression", "comma_expression", "ERROR") or \
+                    sub.is_missing or (sub.type == "call_expression" and not self.call_is_pure(sub)):
+                return False
+        return True
+
     def call_is_pure(self, call: Node) -> bool:
         """Whether a call cannot change anything the function reads: a pure built-in or library
         function, a value type's constructor, a conversion."""
@@ -680,6 +699,79 @@ class FunctionFacts:
             return None
         return self._see_through_declaration(ident)
 
+    def clamped_through(self, ident: Node) -> SeenThrough | None:
+        """The value `ident` holds when it is one value clamped by if-statements assigning the
+        bounds: `d = dot(a, b); if (d > 1) d = 1; else if (d < -1) d = -1; … acos(d)` reads
+        clamp(dot(a, b), -1, 1). The SeenThrough is the value's own definition, with `clamp` set."""
+        reaching = self.reaching
+        if reaching is None or ident.id not in reaching.uses:
+            return None
+        use = reaching.uses[ident.id]
+        key = reaching.use_keys[ident.id]
+        var = _root_variable(key)
+        if var is None or not isinstance(key, Variable) or var.is_static or id(var) in reaching.escaped or \
+                self._declared_conditionally(var) or use.unstable - {key}:
+            return None
+        values: list[Definition] = []
+        bounds: dict[str, float] = {}
+        for d in use.definitions:
+            if d.value is None or d.key != key or d.conditional or d.kind not in ("init", "assign"):
+                return None
+            side = self._clamp_side(d, var, reaching)
+            if side is None:
+                values.append(d)
+            elif side[0] in bounds:
+                return None
+            else:
+                bounds[side[0]] = side[1]
+        if len(values) != 1 or not bounds or values[0].value is None:
+            return None
+        value = values[0].value
+        if not self.value_is_pure(value) or not self._same_names(value, ident) or \
+                value.start_byte <= ident.start_byte < value.end_byte:
+            return None
+        lower, upper = bounds.get("lower"), bounds.get("upper")
+        if lower is not None and upper is not None and lower > upper:
+            return None
+        reached = tuple(r for r in var.reads if r.id not in reaching.targets and
+                        (r.id not in reaching.uses or values[0] in reaching.uses[r.id].definitions))
+        return SeenThrough(value, var, (values[0],), frozenset(), reached, False, (lower, upper))
+
+    def _clamp_side(self, d: Definition, var: Variable, reaching: ReachingDefinitions) -> tuple[str, float] | None:
+        """("upper", K) for `if (x > K) x = K;` (>=, K < x alike), ("lower", K) for `if (x < K) x = K;`:
+        the assignment alone in the branch of an if whose condition compares x with that K."""
+        if d.kind != "assign" or d.statement is None or d.value is None:
+            return None
+        bound = number_value(d.value)
+        if bound is None:
+            return None
+        branch = d.statement
+        if branch.parent is not None and branch.parent.type == "compound_statement" and \
+                len([c for c in branch.parent.named_children if c.type != "comment"]) == 1:
+            branch = branch.parent
+        statement = branch.parent
+        if statement is None or statement.type != "if_statement" or \
+                (consequence := statement.child_by_field_name("consequence")) is None or consequence.id != branch.id:
+            return None
+        condition = statement.child_by_field_name("condition")
+        while condition is not None and condition.type in ("condition_clause", "parenthesized_expression"):
+            inner = condition.child_by_field_name("value") if condition.type == "condition_clause" else None
+            condition = inner if inner is not None else (condition.named_children[0] if condition.named_children else None)
+        if condition is None or condition.type != "binary_expression":
+            return None
+        op = binary_operator(condition)
+        left, right = condition.child_by_field_name("left"), condition.child_by_field_name("right")
+        if left is None or right is None or op not in ("<", "<=", ">", ">="):
+            return None
+        left, right = strip_parens(left), strip_parens(right)
+        if right.type == "identifier" and left.type != "identifier":
+            left, right, op = right, left, {"<": ">", ">": "<", "<=": ">=", ">=": "<="}[op]
+        if left.type != "identifier" or self.resolve(left) is not var or number_value(right) != bound:
+            return None
+        if left.id in reaching.uses and any(x.key != d.key for x in reaching.uses[left.id].definitions):
+            return None
+        return ("upper", bound) if op in (">", ">=") else ("lower", bound)
+
     def _see_through_definitions(self, node: Node, reaching: ReachingDefinitions,
                                  allow_impure: bool = False) -> SeenThrough | None:
         use = reaching.uses[node.id]
@@ -700,7 +792,7 @@ class FunctionFacts:
             return None
         if not self._same_names(value, node):
             return None
-        impure = not is_pure(value, self.file.dialect)
+        impure = not self.value_is_pure(value)
         if impure and (not allow_impure or len(defs) > 1):
             # `float a = acos(rand01()); ... cos(a)`: writing the value at the use would call the
             # function a second time (another random number, another side effect).
@@ -750,7 +842,7 @@ class FunctionFacts:
             return None
         if var.kind != "local" or var.value is None or var.written or var.is_static:
             return None
-        if not is_pure(var.value, self.file.dialect):
+        if not self.value_is_pure(var.value):
             # `float a = acos(rand01()); ... cos(a)`: writing the initializer at the use would
             # call the function a second time (another random number, another side effect).
             return None

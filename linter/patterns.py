@@ -31,11 +31,13 @@ from .dataflow import FileFacts, SeenThrough
 from .languages import LANGUAGES, Dialect, Spelling
 from .syntax import (
     BINARY_PRECEDENCE, PREC_ASSIGN, PREC_COMMA, PREC_POSTFIX, PREC_PRIMARY, PREC_UNARY, Callee, binary_operator,
-    callee, canonical_name, number_value, precedence, required_precedence, spell, strip_parens, text,
+    call_arguments, callee, canonical_name, number_value, precedence, required_precedence, spell, strip_parens,
+    template_parameters, text,
 )
 
 _MV = "__mv_"
 _MV_PATTERN = re.compile(r"\$(\w+)")  # `$x`, and `$0` in knowledge expansions
+_COMMUTATIVE = frozenset({"min", "max"})
 _MAX_SEE_THROUGH = 8  # chains of locals (a = b; b = acos(c)) longer than this are not followed
 
 
@@ -238,6 +240,12 @@ class Matcher:
                 seen = self._seen[node.id] = self.facts.see_through(node)
             if seen is None and self._impure:
                 seen = self.facts.see_through(node, impure=True)
+            if seen is None and p.kind == "call":
+                clamped = self.facts.clamped_through(node)
+                if clamped is not None and clamped.clamp is not None:
+                    # `if (d > 1) d = 1; … acos(d)`: the local read as clamp(value, lo, hi).
+                    m.through.append(clamped)
+                    return self._match_meaning(p, _clamp_form(*clamped.clamp), (clamped.value,), m, "")
             if seen is None:
                 break
             m.through.append(seen)
@@ -254,7 +262,7 @@ class Matcher:
                     m.approximate.append(info.entry.name)
                 return self._match_meaning(p, expansion_of(info.entry.expands), info.args, m, info.entry.name)
         if p.kind == "num":
-            return number_value(node) == p.value
+            return number_value(node) == p.value or self._cast_number(node) == p.value
         if p.kind == "id":
             return node.type == "identifier" and text(node) == p.value
         if p.kind == "call":
@@ -271,7 +279,16 @@ class Matcher:
             elif info.name != p.value and not (info.name is None and info.raw == p.value):
                 return False
             m.calls.append((node, info))
-            return all(self._match(cp, arg, m) for cp, arg in zip(p.children, info.args, strict=True))
+            saved_call = (dict(m.bindings), len(m.through), len(m.calls))
+            if all(self._match(cp, arg, m) for cp, arg in zip(p.children, info.args, strict=True)):
+                return True
+            if info.name not in _COMMUTATIVE or len(info.args) != 2:
+                return False
+            # `max(-1, min(1, d))` is `max(min(d, 1), -1)`: the two operands of min and max commute.
+            m.bindings = saved_call[0]
+            del m.through[saved_call[1]:]
+            del m.calls[saved_call[2]:]
+            return self._match(p.children[0], info.args[1], m) and self._match(p.children[1], info.args[0], m)
         if p.kind == "bin":
             if node.type != "binary_expression" or binary_operator(node) != p.value:
                 return False
@@ -294,6 +311,36 @@ class Matcher:
             return arg is not None and self._match(p.children[0], arg, m)
         return False
 
+
+    def _cast_number(self, node: Node) -> float | None:
+        """The value of a literal converted to an arithmetic type, when the conversion cannot
+        change it: `T(-1)` (a template's type parameter), `float(1)`, `static_cast<Scalar>(0)`,
+        a typedef's or a library scalar's `Real(1)`. Only small integers, which every
+        arithmetic type holds exactly."""
+        if node.type == "cast_expression":  # `(float)1`: C's cast
+            inner = node.child_by_field_name("value")
+            value = number_value(inner) if inner is not None else None
+            return value if value is not None and value.is_integer() and abs(value) <= 1 << 24 else None
+        if node.type != "call_expression":
+            return None
+        fn = node.child_by_field_name("function")
+        args = call_arguments(node)
+        if fn is None or len(args) != 1:
+            return None
+        value = number_value(args[0])
+        if value is None or not value.is_integer() or abs(value) > 1 << 24:
+            return None
+        raw = "".join(text(fn).split())
+        if raw.startswith("static_cast<") or fn.type in ("primitive_type", "sized_type_specifier"):
+            return value
+        if fn.type not in ("identifier", "type_identifier", "qualified_identifier"):
+            return None
+        if raw in template_parameters(node) or self.facts.typedef(raw) is not None:
+            return value
+        from .knowledge import for_language
+
+        known = for_language(self.dialect.name).types.get(raw)
+        return value if known is not None and known.kind == "scalar" else None
 
     def match_form(self, pattern: P | str, form: P, env: tuple[Node, ...], node: Node) -> Match | None:
         """`pattern` matched against `form`, an expression over `$0`, `$1`, … standing for the
@@ -353,6 +400,18 @@ class Matcher:
 def expansion_of(expands: str) -> P:
     """A knowledge entry's `expands`, compiled like a pattern."""
     return compile_expression(expands)
+
+
+def _clamp_form(lower: float | None, upper: float | None) -> P:
+    """clamp($0, lower, upper), or the one-sided min/max, as a meaning over the clamped value."""
+    def bound(v: float) -> str:
+        return str(int(v)) if v.is_integer() else repr(v)
+    if lower is not None and upper is not None:
+        return expansion_of(f"clamp($0, {bound(lower)}, {bound(upper)})")
+    if upper is not None:
+        return expansion_of(f"min($0, {bound(upper)})")
+    assert lower is not None  # clamped_through gives at least one bound
+    return expansion_of(f"max($0, {bound(lower)})")
 
 
 def _is_range_clamp(e: P) -> bool:

@@ -29,7 +29,7 @@ from tree_sitter import Node
 
 from .knowledge import VOCABULARY, Function
 from .languages import Spelling
-from .syntax import binary_operator, iter_descendants, nodes_of_types, number_value, strip_parens, text
+from .syntax import binary_operator, iter_descendants, nodes_of_types, number_value, strip_parens, template_parameters, text
 
 if TYPE_CHECKING:
     from .rule import FileContext
@@ -201,7 +201,7 @@ def _function(ctx: "FileContext", node: Node, path: str) -> Summary | None:
         params.append(text(ident))
         type_node = p.child_by_field_name("type")
         types[text(ident)] = " ".join(text(p).split()[:-1]) if type_node is None else text(p)[: ident.start_byte - p.start_byte]
-    reader = _Reader(ctx, params, types, _template_parameters(node))
+    reader = _Reader(ctx, params, types, template_parameters(node))
     expands = reader.body(statements)
     if expands is None or "$" not in expands or not (reader.spellings or re.search(r"\bpi\b", expands)):
         return None  # plain arithmetic says nothing about trigonometry
@@ -220,21 +220,6 @@ def _namespaces(definition: Node) -> str:
                 names.append("".join(text(name).split()))
         parent = parent.parent
     return "".join(f"{n}::" for n in reversed(names))
-
-
-def _template_parameters(definition: Node) -> frozenset[str]:
-    """The type parameters of the templates around a definition (`template <class T>`)."""
-    names: set[str] = set()
-    parent = definition.parent
-    while parent is not None:
-        if parent.type == "template_declaration":
-            params = parent.child_by_field_name("parameters")
-            for p in params.named_children if params is not None else ():
-                for c in p.named_children:
-                    if c.type == "type_identifier":
-                        names.add(text(c))
-        parent = parent.parent
-    return frozenset(names)
 
 
 def _qualified_name(definition: Node, name_node: Node) -> str | None:

@@ -193,11 +193,11 @@ PURE = frozenset(
     }
 )
 
-# Method spellings: `a.dot(b)` is dot(a, b) in Eigen, Godot, Bullet, Ogre.
+# Method spellings: `a.dot(b)` is dot(a, b) in Eigen, Godot, Bullet, Ogre; `a.DotProduct(b)` in Urho3D.
 METHODS: dict[str, str] = {
     "dot": "dot", "cross": "cross", "normalized": "normalize", "norm": "length",
     "length": "length", "dotProduct": "dot", "crossProduct": "cross",
-    "normalisedCopy": "normalize",
+    "normalisedCopy": "normalize", "DotProduct": "dot", "CrossProduct": "cross", "Normalized": "normalize",
 }
 
 _TEMPLATE_ARGS = re.compile(r"<[^<>]*>$")
@@ -477,3 +477,20 @@ def error_count(root: Node) -> int:
             count += 1
         stack.extend(c for c in node.children if c.has_error or c.is_missing)
     return count
+
+
+def template_parameters(node: Node) -> frozenset[str]:
+    """The type parameters of the templates around `node` (`template <class T>`)."""
+    names: set[str] = set()
+    parent = node.parent
+    while parent is not None:
+        if parent.type == "template_declaration":
+            params = parent.child_by_field_name("parameters")
+            for p in params.named_children if params is not None else ():
+                for c in p.named_children:
+                    if c.type == "type_identifier":
+                        names.add(text(c))
+                    elif c.type == "class_specifier" and (name := c.child_by_field_name("name")) is not None:
+                        names.add(text(name))  # `class T` read as a declaration (a preprocessor line follows it)
+        parent = parent.parent
+    return frozenset(names)

@@ -18,6 +18,7 @@ from notrig.linter.constants import (
     Constant,
     constant_of,
     exact_cos,
+    exact_sin,
     f32,
     literal,
     precision_of,
@@ -116,6 +117,13 @@ def comparisons(ctx: FileContext) -> Iterator[Node]:
                 if carrier is None:
                     break
                 node, parent = outside_parens(carrier)
+            if parent is not None and parent.type == "binary_expression" and binary_operator(parent) == "-" and \
+                    (other := _other_operand(parent, node)) is not None and \
+                    (half := constant_of(ctx, other)) is not None and abs(half.value - math.pi / 2) < 1e-6:
+                up, above = outside_parens(parent)  # `abs(a - pi/2)`: NT301's distance from a right angle
+                if above is not None and above.type == "argument_list" and above.parent is not None and \
+                        ctx.callee(above.parent).name == "abs":
+                    node, parent = outside_parens(above.parent)
             if parent is not None and parent.type in ("argument_list", "initializer_list") and \
                     parent.parent is not None and parent.parent.type == "init_declarator" and \
                     len([c for c in parent.named_children if c.type != "comment"]) == 1:
@@ -138,6 +146,13 @@ def comparisons(ctx: FileContext) -> Iterator[Node]:
                 if var is not None and facts is not None:
                     pending += [(read, depth + 1) for read in facts.reached_reads(parent, var)]
     yield from sorted(found.values(), key=lambda n: n.start_byte)
+
+
+def _other_operand(binary: Node, node: Node) -> Node | None:
+    left, right = binary.child_by_field_name("left"), binary.child_by_field_name("right")
+    if left is None or right is None:
+        return None
+    return right if left.id == node.id else left if right.id == node.id else None
 
 
 def _carrier(ctx: FileContext, node: Node, parent: Node) -> Node | None:
@@ -188,10 +203,13 @@ def _mentions_acos(ctx: FileContext, node: Node) -> bool:
     return any(sub.type == "call_expression" and ctx.matcher.callee(sub).name == "acos" for sub in iter_descendants(node))
 
 
-def angle_compared_only(ctx: FileContext, m: Match) -> bool:
+def angle_compared_only(ctx: FileContext, m: Match, within: Node | None = None) -> bool:
     """Whether every read of each local the match went through is a side of a comparison
-    (each of which is then its own finding): otherwise the angle is needed as an angle."""
+    (each of which is then its own finding; `within`: or inside that one), printed, or under
+    a sine or cosine NT1 rewrites: otherwise the angle is needed as an angle."""
     chain = [(s.value.start_byte, s.value.end_byte) for s in m.through]
+    if within is not None:
+        chain.append((within.start_byte, within.end_byte))
     for seen in m.through:
         for read in seen.reads:
             if any(a <= read.start_byte < b for a, b in chain):
@@ -204,9 +222,32 @@ def angle_compared_only(ctx: FileContext, m: Match) -> bool:
                 node, parent = outside_parens(carrier)
             if parent is not None and parent.type == "call_expression":
                 continue
-            if parent is None or parent.type != "binary_expression" or binary_operator(parent) not in _COMPARISONS:
-                return False
+            if parent is not None and parent.type == "binary_expression" and binary_operator(parent) in _COMPARISONS:
+                continue
+            if printed(read) or _under_forward_trig(ctx, read):
+                continue
+            return False
     return True
+
+
+def printed(read: Node) -> bool:
+    """Whether `read` is an argument of a call that also takes a string literal: a log line or a
+    formatted message (`RCLCPP_INFO(logger, "angle %lf", a)`), which shows the angle and needs it
+    for nothing else."""
+    node, parent = outside_parens(read)
+    if parent is None or parent.type != "argument_list" or parent.parent is None or \
+            parent.parent.type != "call_expression":
+        return False
+    return any(arg.type in ("string_literal", "concatenated_string", "raw_string_literal")
+               for arg in parent.named_children)
+
+
+def _under_forward_trig(ctx: FileContext, read: Node) -> bool:
+    """Whether `read`, scaled or offset by constants, is the argument of sin/cos/tan: `cos(a / 2)`,
+    the multiple-angle forms NT1 rewrites without the angle."""
+    _, parent = _climb(ctx, read)
+    return parent is not None and parent.type == "argument_list" and parent.parent is not None and \
+        ctx.callee(parent.parent).name in _FORWARD
 
 
 class AngleThreshold(Rule):
@@ -259,11 +300,96 @@ class AngleThreshold(Rule):
     def check(self, ctx: FileContext) -> Iterator[Finding]:
         for node in comparisons(ctx):
             found = _threshold(ctx, node)
-            if found is None or (found.match.through and not angle_compared_only(ctx, found.match)):
+            if found is None:
+                finding = self._two_angles(ctx, node) or self._right_angle(ctx, node)
+                if finding is not None:
+                    yield finding
+                continue
+            if found.match.through and not angle_compared_only(ctx, found.match):
                 continue
             finding = self._finding(ctx, found)
             if finding is not None:
                 yield finding
+
+    def _two_angles(self, ctx: FileContext, node: Node) -> Finding | None:
+        """`acos(x) > acos(y)` is `x < y`: acos is decreasing on [-1, 1]."""
+        left, right = node.child_by_field_name("left"), node.child_by_field_name("right")
+        if left is None or right is None:
+            return None
+        sides: list[tuple[Match, bool]] = []
+        for side in (left, right):
+            for form in ("acos($x)", "abs(acos($x))", "degrees(acos($x))"):
+                m = ctx.match(form, side)
+                if m is not None:
+                    sides.append((m, "degrees" in form))
+                    break
+            else:
+                return None
+        (ml, deg_l), (mr, deg_r) = sides
+        if deg_l != deg_r or (ml.through and not angle_compared_only(ctx, ml, node)) or \
+                (mr.through and not angle_compared_only(ctx, mr, node)):
+            return None
+        op = _REVERSED[binary_operator(node)]
+        xl, xr = ml.bindings["x"], mr.bindings["x"]
+        need = BINARY_PRECEDENCE[op] + 1
+        content = f"{wrap(text(xl), precedence(xl), need)} {op} {wrap(text(xr), precedence(xr), need)}"
+        if BINARY_PRECEDENCE[op] < required_precedence(node):
+            content = f"({content})"
+        code = " ".join(text(node).split())
+        whole = Match(node, {**{f"l{k}": v for k, v in ml.bindings.items()}, **{f"r{k}": v for k, v in mr.bindings.items()}},
+                      [*ml.through, *mr.through], [*ml.calls, *mr.calls])
+        fix = ctx.replacement(whole, content, UNSAFE, f"Replace with `{content}`",
+                              "acos rounds: for arguments a few ulps apart it can return the same value, where the "
+                              "comparison of the arguments decides; for |x| > 1 acos is NaN and the original says false")
+        message = (f"Angle comparison: `{code}` takes two acos only to compare the angles; acos is decreasing, so "
+                   f"compare the cosines instead: `{content}`")
+        return ctx.finding(self, node, message, fix)
+
+    def _right_angle(self, ctx: FileContext, node: Node) -> Finding | None:
+        """`abs(acos(x) - pi/2) > T` is `abs(x) > sin(T)`: acos(x) - π/2 = -asin(x), and |asin|
+        grows with |x| (for T in [0, π/2])."""
+        left, right = node.child_by_field_name("left"), node.child_by_field_name("right")
+        if left is None or right is None:
+            return None
+        for side, limit, op in ((left, right, binary_operator(node)), (right, left, _MIRROR[binary_operator(node)])):
+            for form in ("abs(acos($x) - $h)", "abs($h - acos($x))"):
+                m = ctx.match(form, side)
+                if m is None or _mentions_acos(ctx, limit):
+                    continue
+                half = constant_of(ctx, m.bindings["h"])
+                if half is None or abs(half.value - math.pi / 2) > 1e-6:
+                    continue
+                if m.through and not angle_compared_only(ctx, m, node):
+                    return None
+                return self._right_angle_finding(ctx, node, m, op, limit)
+        return None
+
+    def _right_angle_finding(self, ctx: FileContext, node: Node, m: Match, op: str, limit: Node) -> Finding | None:
+        x = m.bindings["x"]
+        acos_call = next((n for n, info in m.calls if info.name == "acos"), m.node)
+        spelling = ctx.matcher.callee(acos_call).spelling
+        abs_call = next((n for n, info in m.calls if info.name == "abs"), None)
+        absolute = ctx.callee(abs_call).raw if abs_call is not None else spelled("abs", spelling, ctx)
+        constant = constant_of(ctx, limit)
+        precision = precision_of(ctx, spelling, x)
+        if constant is not None:
+            if not 0.0 <= constant.value <= math.pi / 2:
+                return None
+            folded_in = "double" if precision == "long double" else precision
+            bound = literal(rounded(exact_sin(constant.value), folded_in, _ROUNDING[op]), folded_in, ctx)
+        else:
+            bound = f"{spelled('sin', spelling, ctx)}({text(limit)})"
+        content = f"{absolute}({text(x)}) {op} {bound}"
+        if BINARY_PRECEDENCE[op] < required_precedence(node):
+            content = f"({content})"
+        code = " ".join(text(node).split())
+        whole = Match(node, dict(m.bindings), list(m.through), list(m.calls))
+        fix = ctx.replacement(whole, content, UNSAFE, f"Replace with `{content}`",
+                              "the original subtracts a rounded π/2 from a rounded acos, so near the threshold the two "
+                              "tests may split floats differently; for a threshold outside [0, π/2] they differ")
+        message = (f"Angle threshold: `{code}` measures how far an acos angle is from a right angle, which is "
+                   f"|asin(x)|: compare the absolute cosine with the sine of the tolerance instead: `{content}`")
+        return ctx.finding(self, node, message, fix)
 
     def _finding(self, ctx: FileContext, t: Threshold) -> Finding | None:
         m = t.match
@@ -352,8 +478,15 @@ _BETWEEN = (
 )
 _UNIT = ("acos of the dot is the angle only for unit vectors, which the code assumes here; the rewrite gives the "
          "angle for any lengths, so the results differ wherever the vectors are not unit")
-_VEC2 = re.compile(r"\b(?:[bdiu]?vec2|float2|double2|half2|glm::[a-z]*vec2|Vector2[fd]?|Eigen::Vector2[fd])\b")
-_VEC3 = re.compile(r"\b(?:[bdiu]?vec3|float3|double3|half3|glm::[a-z]*vec3|Vector3[fd]?|Eigen::Vector3[fd])\b")
+# A type name ending in Vec2/Vector3 (with a scalar letter) names a vector of that size:
+# `Vector3`, `Eigen::Vector3f`, `btVector3`, `LVector3d`, `osg::Vec3d`, `RowVector3S`.
+_VEC2 = re.compile(r"(?:\b(?:[bdiu]?vec2|float2|double2|half2|min16float2|glm::[a-z]*vec2)|Vec(?:tor)?2[fdS]?)\b")
+_VEC3 = re.compile(r"(?:\b(?:[bdiu]?vec3|float3|double3|half3|min16float3|glm::[a-z]*vec3)|Vec(?:tor)?3[fdS]?)\b")
+# A method dot's family spells the cross product and the length its own way (Eigen otherwise).
+_METHOD_SPELLINGS = {"dotProduct": ("dotProduct", "crossProduct", "length"),
+                     "DotProduct": ("DotProduct", "CrossProduct", "Length")}
+_METHOD_FAMILY = {"dot": "eigen", "dotProduct": "ogre", "DotProduct": "urho3d"}
+_SWIZZLE = re.compile(r"^(?:[xyzw]{2,4}|[rgba]{2,4})$")
 _BUILDER_NAME = re.compile(r"(?i)angle|axis|rotat|slerp")
 _FORWARD = frozenset({"sin", "cos", "tan"})
 _RANGE = ("the cross product squares |a||b|: in float32 it overflows for |a||b| > 1.8e19 and "
@@ -362,6 +495,8 @@ _GLM_ANGLE = ("glm::angle assumes unit vectors (it is acos of the clamped dot): 
               "for any lengths, so the result changes wherever the arguments are not normalized")
 _ZERO_CLAMP = ("at a zero vector the clamp turns the NaN of 0/0 into ±1 on some implementations (llvmpipe: the "
                "original gives π) where the rewrite gives atan2(0, 0)")
+_IF_CLAMP = ("the local the if-statements clamp stays with them, and the rewrite no longer reads it: "
+             "remove them by hand")
 _ZERO_METHOD = ("Eigen's normalized() returns a zero vector unchanged, so at a zero vector the original is "
                 "acos(0) = π/2 where the rewrite is atan2(0, 0) = 0")
 _RANGE_NORMALIZED = ("the rewrite works on the normalized vectors the original already computes, so its "
@@ -369,13 +504,28 @@ _RANGE_NORMALIZED = ("the rewrite works on the normalized vectors the original a
 
 
 def _vector_kind(ctx: FileContext, node: Node) -> int:
-    """2 or 3 when the declared type of the vector says so (seen through normalize()), else 0."""
+    """2 or 3 when the declared type of the vector says so (seen through normalize() and a
+    sign), or its constructor (`float2(0, 1)`), or a swizzle of a shading language (`v.xz`)."""
     node = strip_parens(node)
-    while node.type == "call_expression" and ctx.matcher.callee(node).name == "normalize":
+    for _ in range(8):
+        if node.type == "unary_expression" and binary_operator(node) in ("-", "+") and \
+                (argument := node.child_by_field_name("argument")) is not None:
+            node = strip_parens(argument)
+            continue
+        if node.type == "call_expression" and ctx.matcher.callee(node).name == "normalize" and \
+                ctx.matcher.callee(node).args:
+            node = strip_parens(ctx.matcher.callee(node).args[0])
+            continue
+        break
+    if node.type == "call_expression":
         info = ctx.matcher.callee(node)
-        node = strip_parens(info.args[0]) if info.args else node
-        if not info.args:
-            break
+        raw = "".join(info.raw.split())
+        if info.constructor or info.name is None:
+            return 2 if _VEC2.fullmatch(raw) else 3 if _VEC3.fullmatch(raw) else 0
+        return 0
+    if node.type == "field_expression" and not ctx.dialect.c_suffixes and \
+            (field := node.child_by_field_name("field")) is not None and _SWIZZLE.match(text(field)):
+        return len(text(field)) if len(text(field)) in (2, 3) else 0
     if node.type != "identifier":
         return 0
     var = ctx.facts.variable_of(node)
@@ -386,6 +536,24 @@ def _vector_kind(ctx: FileContext, node: Node) -> int:
     if _VEC3.search(var.type_text):
         return 3
     return known_vector_size(ctx, var.type_text)
+
+
+def _operand_family(ctx: FileContext, node: Node) -> str:
+    """The library whose type the operand is declared with ("eigen" for `Eigen::Vector3f`), or ""."""
+    node = strip_parens(node)
+    while node.type == "call_expression" and ctx.matcher.callee(node).name == "normalize" and ctx.matcher.callee(node).args:
+        node = strip_parens(ctx.matcher.callee(node).args[0])
+    var = ctx.facts.variable_of(node) if node.type == "identifier" else None
+    if var is None:
+        return ""
+    if "Eigen::" in var.type_text:
+        return "eigen"
+    from notrig.linter.knowledge import for_language
+
+    plain = re.sub(r"\b(?:const|volatile|struct|class)\b|[&*]", "", var.type_text).strip()
+    known = for_language(ctx.dialect.name).types.get(plain) or for_language(ctx.dialect.name).types.get(
+        plain.split("::")[-1])
+    return known.family if known is not None else ""
 
 
 def known_vector_size(ctx: FileContext, type_text: str) -> int:
@@ -448,9 +616,10 @@ def _angle_reads(ctx: FileContext, node: Node) -> list[Node]:
     return [node]
 
 
-def _angle_goes_elsewhere(ctx: FileContext, node: Node) -> bool:
+def _angle_goes_elsewhere(ctx: FileContext, node: Node, depth: int = 0) -> bool:
     """The angle feeds another rule's smell: a comparison (NT301), sin/cos/tan of it (NT1),
-    an axis-angle builder or slerp (NT201/NT202), directly or through a local."""
+    an axis-angle builder or slerp (NT201/NT202), directly or through a local (also one it is
+    assigned to again, folded: `a = pi - a`)."""
     targets = _angle_reads(ctx, node)
     if not targets:
         return False
@@ -461,6 +630,16 @@ def _angle_goes_elsewhere(ctx: FileContext, node: Node) -> bool:
             return False
         if parent.type == "binary_expression" and binary_operator(parent) in _COMPARISONS:
             continue
+        if parent.type == "assignment_expression" and depth < 3 and binary_operator(parent) == "=" and \
+                (right := parent.child_by_field_name("right")) is not None and right.id == node.id and \
+                (left := parent.child_by_field_name("left")) is not None and left.type == "identifier" and \
+                (facts := ctx.facts.facts_for(parent)) is not None and (var := facts.resolve(left)) is not None:
+            reads = facts.reached_reads(parent, var)
+            if reads and all(_angle_goes_elsewhere(ctx, read, depth + 1) for read in reads):
+                continue
+            return False
+        if printed(target) and _compared_beside(ctx, targets):
+            continue  # shown in a message beside the comparison (NT301 reports it so too)
         if parent.type == "argument_list" and parent.parent is not None:
             info = ctx.callee(parent.parent)
             if info.name in _FORWARD or (info.name is None and _BUILDER_NAME.search(info.raw)):
@@ -471,10 +650,19 @@ def _angle_goes_elsewhere(ctx: FileContext, node: Node) -> bool:
     return True
 
 
-def _vectors(ctx: FileContext, m: Match) -> bool:
-    """Whether both operands of the dot are 2- or 3-vectors by their declared types."""
-    kinds = {_vector_kind(ctx, m.bindings["a"]), _vector_kind(ctx, m.bindings["b"])}
-    return kinds in ({2}, {3})
+def _compared_beside(ctx: FileContext, targets: list[Node]) -> bool:
+    """Whether the targets that are not printed exist and each is a side of a comparison."""
+    others = [t for t in targets if not printed(t)]
+    for target in others:
+        _, parent = _climb(ctx, target)
+        if parent is None or parent.type != "binary_expression" or binary_operator(parent) not in _COMPARISONS:
+            return False
+    return bool(others)
+
+
+def _kinds_agree(ctx: FileContext, m: Match) -> bool:
+    """Whether the sizes the operands' types say (where they say one) are the same."""
+    return len({_vector_kind(ctx, m.bindings["a"]), _vector_kind(ctx, m.bindings["b"])} - {0}) <= 1
 
 
 def _only_under_trig(ctx: FileContext, node: Node) -> bool:
@@ -583,8 +771,8 @@ class AngleBetweenAcos(Rule):
                 # Inside a rotation NT201/NT202 report, the angle is the same smell: that fix
                 # removes it altogether. An angle of vectors not visibly unit that the code only
                 # feeds to sines (a slerp's weights) is left alone.
-                if form == "unit" and (_only_under_trig(ctx, node) or not _vectors(ctx, m)):
-                    break  # a slerp's weights; or not vectors the type says (quaternions, scalars)
+                if form == "unit" and (_only_under_trig(ctx, node) or not _kinds_agree(ctx, m)):
+                    break  # a slerp's weights; or operands the types say differ
                 if not _angle_goes_elsewhere(ctx, node):
                     finding = self._finding(ctx, m, form)
                     if finding is not None:
@@ -610,8 +798,9 @@ class AngleBetweenAcos(Rule):
         atan2 = spelled("atan2", acos_spelling, ctx)
         if dot_info.spelling.method:
             ra, rb = wrap(a_code, precedence(a) if a_code == text(a) else 16, 15), b_code
-            dot = f"{ra}.dot({rb})"
-            cross_len = f"{ra}.cross({rb}).norm()"
+            dot_name, cross_name, length_name = _METHOD_SPELLINGS.get(dot_info.raw, ("dot", "cross", "norm"))
+            dot = f"{ra}.{dot_name}({rb})"
+            cross_len = f"{ra}.{cross_name}({rb}).{length_name}()"
         else:
             dot = f"{spelled('dot', dot_info.spelling, ctx)}({a_code}, {b_code})"
             cross_len = f"{spelled('length', dot_info.spelling, ctx)}({spelled('cross', dot_info.spelling, ctx)}({a_code}, {b_code}))"
@@ -624,6 +813,13 @@ class AngleBetweenAcos(Rule):
                 absolute = "fabs" + acos_spelling.suffix
             content = f"{atan2}({absolute}({perp}), {dot})"
             level, reason = UNSAFE, "2D vectors: the perp-dot reads the components .x and .y, which the type is assumed to have"
+        elif dim == 3 and dot_info.spelling.method and \
+                _METHOD_FAMILY.get(dot_info.raw, "eigen") not in (_operand_family(ctx, a), _operand_family(ctx, b)):
+            content = f"{atan2}({cross_len}, {dot})"
+            fix = ctx.display_only(f"Replace with `{content}`",
+                                   "the rewrite calls the cross product and length methods as Eigen, Ogre or Urho3D spell "
+                                   "them; the vectors' type is not known to be of that library")
+            return ctx.finding(self, m.node, self._message(code, content), fix)
         elif dim == 3 and (missing := self._missing(ctx, dot_info, cross_len)):
             content = f"{atan2}({cross_len}, {dot})"
             names = " or ".join(f"`{n}`" for n in missing)
@@ -640,10 +836,14 @@ class AngleBetweenAcos(Rule):
                 level, reason = UNSAFE, _ZERO_METHOD
             elif any(info.name in ("clamp", "min", "max", "fmin", "fmax") for _, info in m.calls):
                 level, reason = UNSAFE, _ZERO_CLAMP
+            elif any(seen.clamp is not None for seen in m.through):
+                level, reason = UNSAFE, _IF_CLAMP
         else:
             content = f"{atan2}({cross_len}, {dot})"
             fix = ctx.display_only(f"Replace with `{content}`",
-                                   "the vectors' dimension is not known from their declared types: the cross product may not exist for them")
+                                   "the vectors' dimension is not known from their declared types: the cross product may not exist "
+                                   "for them (for unit vectors of any dimension, quaternions too, "
+                                   "`2 * atan2(length(a - b), length(a + b))` is accurate as well)")
             return ctx.finding(self, m.node, self._message(code, content), fix)
         fix = ctx.replacement(m, content, level, f"Replace with `{content}`", reason)
         return ctx.finding(self, m.node, self._message(code, content), fix)
