@@ -538,6 +538,35 @@ def _vector_kind(ctx: FileContext, node: Node) -> int:
     return known_vector_size(ctx, var.type_text)
 
 
+def _declared_type(ctx: FileContext, node: Node) -> str:
+    """The declared type of the operand (seen through normalize() and a sign), "" if unknown."""
+    node = strip_parens(node)
+    for _ in range(8):
+        if node.type == "unary_expression" and (argument := node.child_by_field_name("argument")) is not None:
+            node = strip_parens(argument)
+        elif node.type == "call_expression" and ctx.matcher.callee(node).name == "normalize" and \
+                ctx.matcher.callee(node).args:
+            node = strip_parens(ctx.matcher.callee(node).args[0])
+        else:
+            break
+    var = ctx.facts.variable_of(node) if node.type == "identifier" else None
+    return var.type_text if var is not None else ""
+
+
+def _quaternion(ctx: FileContext, node: Node) -> bool:
+    """Whether the operand is declared a quaternion (`Eigen::Quaterniond`, `glm::quat`): the
+    acos of a dot of rotations is a rotation's angle, which labelled code keeps (libigl)."""
+    type_text = _declared_type(ctx, node)
+    if re.search(r"(?i)quat", type_text):
+        return True
+    from notrig.linter.knowledge import for_language
+
+    plain = re.sub(r"\b(?:const|volatile|struct|class)\b|[&*]", "", type_text).strip()
+    known = for_language(ctx.dialect.name).types.get(plain) or for_language(ctx.dialect.name).types.get(
+        plain.split("::")[-1])
+    return known is not None and known.kind == "quaternion"
+
+
 def _operand_family(ctx: FileContext, node: Node) -> str:
     """The library whose type the operand is declared with ("eigen" for `Eigen::Vector3f`), or ""."""
     node = strip_parens(node)
@@ -640,6 +669,8 @@ def _angle_goes_elsewhere(ctx: FileContext, node: Node, depth: int = 0) -> bool:
             return False
         if printed(target) and _compared_beside(ctx, targets):
             continue  # shown in a message beside the comparison (NT301 reports it so too)
+        if _constructed_builder(ctx, node, parent):
+            continue  # `Eigen::AngleAxisf r(angle, axis);`: the builder constructed in a declaration
         if parent.type == "argument_list" and parent.parent is not None:
             info = ctx.callee(parent.parent)
             if info.name in _FORWARD or (info.name is None and _BUILDER_NAME.search(info.raw)):
@@ -648,6 +679,34 @@ def _angle_goes_elsewhere(ctx: FileContext, node: Node, depth: int = 0) -> bool:
                 continue  # beside a cross product: an axis-angle builder of the project (NT201's)
         return False
     return True
+
+
+def _constructed_builder(ctx: FileContext, node: Node, parent: Node) -> bool:
+    """Whether `parent` holds the arguments of a declaration constructing an axis-angle type:
+    `Eigen::AngleAxisf r(angle, axis);`, `T r{angle, axis};` (also where the grammar read the
+    first as a function's declaration and the dataflow read its arguments apart)."""
+    if node.type == "identifier" and (original := ctx.tree.root_node.descendant_for_byte_range(
+            node.start_byte, node.end_byte)) is not None and original.id != node.id:
+        around: Node | None = original.parent
+        for _ in range(6):
+            if around is None:
+                return False
+            if around.type == "declaration":
+                declared = around.child_by_field_name("type")
+                return declared is not None and _BUILDER_NAME.search(text(declared)) is not None
+            around = around.parent
+        return False
+    up: Node | None = parent
+    for _ in range(3):
+        if up is None or up.type not in ("argument_list", "initializer_list", "comma_expression",
+                                         "parenthesized_expression"):
+            return False
+        up = up.parent
+        if up is not None and up.type == "init_declarator":
+            declaration = up.parent
+            declared = declaration.child_by_field_name("type") if declaration is not None else None
+            return declared is not None and _BUILDER_NAME.search(text(declared)) is not None
+    return False
 
 
 def _compared_beside(ctx: FileContext, targets: list[Node]) -> bool:
@@ -771,8 +830,9 @@ class AngleBetweenAcos(Rule):
                 # Inside a rotation NT201/NT202 report, the angle is the same smell: that fix
                 # removes it altogether. An angle of vectors not visibly unit that the code only
                 # feeds to sines (a slerp's weights) is left alone.
-                if form == "unit" and (_only_under_trig(ctx, node) or not _kinds_agree(ctx, m)):
-                    break  # a slerp's weights; or operands the types say differ
+                if form == "unit" and (_only_under_trig(ctx, node) or not _kinds_agree(ctx, m) or
+                                       _quaternion(ctx, m.bindings["a"]) or _quaternion(ctx, m.bindings["b"])):
+                    break  # a slerp's weights; operands the types say differ; the angle of rotations
                 if not _angle_goes_elsewhere(ctx, node):
                     finding = self._finding(ctx, m, form)
                     if finding is not None:
