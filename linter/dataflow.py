@@ -670,8 +670,9 @@ class FunctionFacts:
             return True
         for sub in iter_descendants(value):
             if sub.type in ("assignment_expression", "update_expression", "comma_expression", "ERROR") or \
-                    sub.is_missing or (sub.type == "call_expression" and not self.call_is_pure(sub)):
-                return False
+                    sub.is_missing or (sub.type == "call_expression" and
+                                       (not self.call_is_pure(sub) or self._written_arguments(sub))):
+                return False  # (a method that may write its receiver, `v.normalize()`, is no pure value)
         return True
 
     def call_is_pure(self, call: Node) -> bool:

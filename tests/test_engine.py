@@ -395,3 +395,21 @@ def test_helper_is_pasted_once_in_shaders() -> None:
     assert out.count("float helper_acos(float x)") == 1
     assert out.index("float helper_acos") < out.index("float g(")
     assert "    // note\n    float y = helper_acos(0.5);" in out
+
+
+def test_a_getter_that_may_write_its_receiver_is_no_pure_value() -> None:
+    # `tmp.Z()` on a local vector may write `tmp` (it could be `normalize()`): a value calling it
+    # is read as impure, so NT102 binds it to a fresh local instead of going quiet when the
+    # same getter is called again before the use (the shape of an ECEF-to-spherical conversion).
+    from notrig.linter.runner import analyze
+
+    src = ("#include <cmath>\nstruct Vector3 { float Z() const; };\nVector3 make();\n"
+           "float f(float p) {\n    Vector3 tmp = make();\n    float t = atanf(tmp.Z() / p);\n"
+           "    return tmp.Z() + sinf(t);\n}\n")
+    ctx = context("cpp", src)
+    value = next(n for n in calls(ctx) if text(n).startswith("atanf"))
+    facts = ctx.facts.facts_for(value)
+    assert facts is not None and not facts.value_is_pure(value)
+    lang = LANGUAGES["cpp"]
+    result = analyze(src.encode(), lang, frozenset({"NT102"}), path="x.cpp")
+    assert [f.code for f in result.findings] == ["NT102"]
