@@ -333,17 +333,14 @@ class AngleThreshold(Rule):
         xl, xr = ml.bindings["x"], mr.bindings["x"]
         need = BINARY_PRECEDENCE[op] + 1
         content = f"{wrap(text(xl), precedence(xl), need)} {op} {wrap(text(xr), precedence(xr), need)}"
-        if BINARY_PRECEDENCE[op] < required_precedence(node):
-            content = f"({content})"
-        code = " ".join(text(node).split())
         whole = Match(node, {**{f"l{k}": v for k, v in ml.bindings.items()}, **{f"r{k}": v for k, v in mr.bindings.items()}},
                       [*ml.through, *mr.through], [*ml.calls, *mr.calls])
-        fix = ctx.replacement(whole, content, UNSAFE, f"Replace with `{content}`",
-                              "acos rounds: for arguments a few ulps apart it can return the same value, where the "
-                              "comparison of the arguments decides; for |x| > 1 acos is NaN and the original says false")
-        message = (f"Angle comparison: `{code}` takes two acos only to compare the angles; acos is decreasing, so "
-                   f"compare the cosines instead: `{content}`")
-        return ctx.finding(self, node, message, fix)
+        return self._comparison_rewrite(
+            ctx, whole, content, op,
+            "acos rounds: for arguments a few ulps apart it can return the same value, where the "
+            "comparison of the arguments decides; for |x| > 1 acos is NaN and the original says false",
+            "Angle comparison: `{code}` takes two acos only to compare the angles; acos is decreasing, so "
+            "compare the cosines instead: `{content}`")
 
     def _right_angle(self, ctx: FileContext, node: Node) -> Finding | None:
         """`abs(acos(x) - pi/2) > T` is `abs(x) > sin(T)`: acos(x) - π/2 = -asin(x), and |asin|
@@ -380,16 +377,23 @@ class AngleThreshold(Rule):
         else:
             bound = f"{spelled('sin', spelling, ctx)}({text(limit)})"
         content = f"{absolute}({text(x)}) {op} {bound}"
+        return self._comparison_rewrite(
+            ctx, Match(node, dict(m.bindings), list(m.through), list(m.calls)), content, op,
+            "the original subtracts a rounded π/2 from a rounded acos, so near the threshold the two "
+            "tests may split floats differently; for a threshold outside [0, π/2] they differ",
+            "Angle threshold: `{code}` measures how far an acos angle is from a right angle, which is "
+            "|asin(x)|: compare the absolute cosine with the sine of the tolerance instead: `{content}`")
+
+    def _comparison_rewrite(self, ctx: FileContext, whole: Match, content: str, op: str, reason: str,
+                            message: str) -> Finding | None:
+        """The unsafe replacement of the comparison `whole.node` by `content` (a comparison by
+        `op`, parenthesized where its context binds tighter), with `message` filled in with the
+        original's code and the content."""
+        node = whole.node
         if BINARY_PRECEDENCE[op] < required_precedence(node):
             content = f"({content})"
-        code = " ".join(text(node).split())
-        whole = Match(node, dict(m.bindings), list(m.through), list(m.calls))
-        fix = ctx.replacement(whole, content, UNSAFE, f"Replace with `{content}`",
-                              "the original subtracts a rounded π/2 from a rounded acos, so near the threshold the two "
-                              "tests may split floats differently; for a threshold outside [0, π/2] they differ")
-        message = (f"Angle threshold: `{code}` measures how far an acos angle is from a right angle, which is "
-                   f"|asin(x)|: compare the absolute cosine with the sine of the tolerance instead: `{content}`")
-        return ctx.finding(self, node, message, fix)
+        fix = ctx.replacement(whole, content, UNSAFE, f"Replace with `{content}`", reason)
+        return ctx.finding(self, node, message.format(code=" ".join(text(node).split()), content=content), fix)
 
     def _finding(self, ctx: FileContext, t: Threshold) -> Finding | None:
         m = t.match

@@ -43,6 +43,7 @@ from notrig.linter.syntax import (
     precedence,
     spell,
     strip_parens,
+    template_parameters,
     text,
 )
 from tree_sitter import Node
@@ -213,20 +214,6 @@ def dependent_typedefs(ctx: FileContext) -> frozenset[str]:
         return frozenset(found)
 
     return ctx.shared("loops.dependent_typedefs", scan)
-
-
-def template_parameters(node: Node) -> set[str]:
-    """The type parameters of the templates around `node` (`T` in `template <typename T>`)."""
-    found: set[str] = set()
-    parent = node.parent
-    while parent is not None:
-        if parent.type == "template_declaration":
-            params = parent.child_by_field_name("parameters")
-            for param in params.named_children if params is not None else ():
-                if param.type in ("type_parameter_declaration", "optional_type_parameter_declaration"):
-                    found.update(text(c) for c in param.named_children if c.type == "type_identifier")
-        parent = parent.parent
-    return found
 
 
 _SCALE_TEXT = re.compile(r"(?:\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+|pi|[*/()])*")

@@ -26,7 +26,7 @@ import zlib
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Sequence
+from typing import Iterator, Sequence
 
 import numpy as np
 
@@ -379,21 +379,25 @@ def changed_functions(copy: FixedCopy) -> list[Function]:
     return [f for f in copy.before.functions if f.name not in after or after[f.name].text != f.text]
 
 
-def rules_of(function: Function, copy: FixedCopy) -> set[str]:
-    """The rules whose findings lie in the function or in a changed function it calls: a
-    kernel summing the results of rewritten helpers carries their rules' bounds."""
+def _called_from(function: Function, copy: FixedCopy) -> Iterator[Function]:
+    """The function and every function of the original file it calls, directly or not."""
     by_plain = {f.name.split("::")[-1]: f for f in copy.before.functions}
     seen: set[str] = set()
-    rules: set[str] = set()
     pending = [function]
     while pending:
         current = pending.pop()
         if current.name in seen:
             continue
         seen.add(current.name)
-        rules |= {f.code for f in copy.findings if current.start_row <= f.row <= current.end_row}
+        yield current
         pending += [by_plain[c] for c in current.calls if c in by_plain]
-    return rules
+
+
+def rules_of(function: Function, copy: FixedCopy) -> set[str]:
+    """The rules whose findings lie in the function or in a changed function it calls: a
+    kernel summing the results of rewritten helpers carries their rules' bounds."""
+    return {f.code for current in _called_from(function, copy) for f in copy.findings
+            if current.start_row <= f.row <= current.end_row}
 
 
 _ATAN2 = re.compile(r"\batan2[fl]?\s*\(")
@@ -403,18 +407,8 @@ _ATAN = re.compile(r"\batan\s*\(")
 def calls_atan2(function: Function, copy: FixedCopy) -> bool:
     """Whether the original function, or a function of the file it calls, calls atan2 (GLSL:
     atan with two arguments)."""
-    by_plain = {f.name.split("::")[-1]: f for f in copy.before.functions}
-    seen: set[str] = set()
-    pending = [function]
-    while pending:
-        current = pending.pop()
-        if current.name in seen:
-            continue
-        seen.add(current.name)
-        if _ATAN2.search(current.text) or any(_two_arguments(current.text, m.end()) for m in _ATAN.finditer(current.text)):
-            return True
-        pending += [by_plain[c] for c in current.calls if c in by_plain]
-    return False
+    return any(_ATAN2.search(f.text) or any(_two_arguments(f.text, m.end()) for m in _ATAN.finditer(f.text))
+               for f in _called_from(function, copy))
 
 
 def _two_arguments(code: str, start: int) -> bool:
